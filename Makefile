@@ -1,0 +1,41 @@
+# Two commands: `make run` and `make test` (see README.md).
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+# torch 2.13.0 first: on these machines its CPU wheel is on disk; an unpinned torch pulls a CUDA build.
+TORCH_PIN ?= torch==2.13.0
+
+.PHONY: run test test-slow lint bench clean-outputs
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+
+$(VENV)/.installed-run: pyproject.toml | $(VENV)/bin/python
+	$(PIP) install -q --disable-pip-version-check $(TORCH_PIN)
+	$(PIP) install -q --disable-pip-version-check -e .
+	touch $@
+
+$(VENV)/.installed-dev: pyproject.toml | $(VENV)/bin/python
+	$(PIP) install -q --disable-pip-version-check $(TORCH_PIN)
+	$(PIP) install -q --disable-pip-version-check -e '.[dev,dask]'
+	touch $@ $(VENV)/.installed-run
+
+run: $(VENV)/.installed-run
+	$(VENV)/bin/kinect-nao run $(ARGS)
+
+test: $(VENV)/.installed-dev
+	$(PY) -m pytest -q $(PYTEST_ARGS)
+
+test-slow: $(VENV)/.installed-dev
+	$(PY) -m pytest -q -m slow $(PYTEST_ARGS)
+
+lint: $(VENV)/.installed-dev
+	$(VENV)/bin/ruff check pipeline flows tests benchmarks
+
+bench: $(VENV)/.installed-dev
+	$(PY) -m benchmarks.run_all
+
+clean-outputs:
+	rm -rf data/processed/* models/* reports/* data/raw/synthetic
+	git checkout -- data/processed/README.md models/README.md reports/README.md 2>/dev/null || true

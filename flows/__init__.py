@@ -1,0 +1,1 @@
+"""Prefect flows: thin wiring over the pure functions in ``pipeline``."""

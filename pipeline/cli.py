@@ -1,0 +1,86 @@
+"""The ``kinect-nao`` command line.
+
+Each subcommand lives in its own module under ``pipeline.commands`` with two
+functions: ``add_arguments(parser)`` and ``run(args) -> int``. User mistakes
+(:class:`~pipeline.errors.PipelineError`) exit non-zero with one line, never a
+traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from pipeline.errors import PipelineError
+
+#: subcommand → (module, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "synth": ("pipeline.commands.synth", "generate the synthetic Kinect v2 corpus"),
+    "ingest": ("pipeline.commands.ingest", "read + validate raw recordings into the ledger"),
+    "preprocess": ("pipeline.commands.preprocess", "spline, map, smooth → Parquet + tensors"),
+    "train": ("pipeline.commands.train", "train and evaluate CNN, HMM and MLP"),
+    "predict": ("pipeline.commands.predict", "predict the motion of one raw recording"),
+    "balance": ("pipeline.commands.balance", "run ABTN on processed angles"),
+    "library": ("pipeline.commands.library", "build the motion library and its exports"),
+    "report": ("pipeline.commands.report", "write the comparison report"),
+    "run": ("pipeline.commands.run", "the end-to-end flow (what `make run` runs)"),
+}
+
+
+def add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options every subcommand takes: configuration file, profile, overrides."""
+    parser.add_argument("--config", default=None, help="TOML settings file (default pipeline.toml)")
+    parser.add_argument("--profile", default=None, help="settings profile, e.g. 'paper'")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override one setting (repeatable)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="kinect-nao",
+        description="Kinect skeleton recordings → NAO motion recognition, ABTN balance and a motion library.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        add_common_arguments(p)
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
+            p.set_defaults(_missing=module_name)
+            continue
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not args.command:
+        parser.print_help()
+        return 2
+    if getattr(args, "_missing", None):
+        print(f"kinect-nao {args.command}: not available in this build", file=sys.stderr)
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except PipelineError as exc:
+        print(f"kinect-nao {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"kinect-nao {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Ingest: read raw recordings (one adapter per source format), validate, keep a ledger."""
