@@ -49,15 +49,39 @@ class IngestSettings:
     max_abs_xy_m: float = 4.0
     z_min_m: float = 0.3
     z_max_m: float = 8.0
-    #: A bone whose length varies more than this (relative, robust spread) is implausible.
-    max_bone_length_cv: float = 0.35
+    #: A bone whose length varies more than this (robust CV = 1.4826·MAD/median over the
+    #: recording) is implausible. Real Kinect v1 data reaches 0.5–0.76 where the sensor
+    #: loses occluded limbs while bending (touch toes, pick up); see docs/INGEST.md.
+    max_bone_length_cv: float = 0.8
     #: Bone lengths outside [min, max] metres (median over the recording) are implausible.
     min_bone_length_m: float = 0.02
     max_bone_length_m: float = 0.9
     #: Check for a mirrored skeleton (mapping.md §1.5, user facing the sensor).
     mirror_check: bool = True
+    #: UTKinect segments are sampled sparsely (frame ids step 2–6 at 30 fps: a 0.7 s
+    #: "throw" has 5 samples), so they get their own minimum (≥ 4 cubic-spline knots).
+    utkinect_min_frames: int = 5
+    #: UTKinect label file: "original" (actionLabel.txt) or "modified" (actionLabel_modified.txt).
+    utkinect_labels: str = "original"
+    #: Label set mapping raw motion names to classes (``pipeline.ingest.label_sets``,
+    #: e.g. "kg10"); "" = every motion is its own class.
+    label_set: str = ""
 
     def validate(self) -> None:
+        from pipeline.ingest.label_sets import LABEL_SETS
+
+        if self.label_set and self.label_set not in LABEL_SETS:
+            raise ConfigError(
+                f"ingest.label_set must be '' or one of {sorted(LABEL_SETS)}, got {self.label_set!r}"
+            )
+        if self.utkinect_min_frames < 2:
+            raise ConfigError("ingest.utkinect_min_frames must be ≥ 2")
+        if self.utkinect_labels not in ("original", "modified"):
+            raise ConfigError("ingest.utkinect_labels must be 'original' or 'modified'")
+        if self.max_bone_length_cv <= 0:
+            raise ConfigError("ingest.max_bone_length_cv must be > 0")
+        if self.max_abs_xy_m <= 0:
+            raise ConfigError("ingest.max_abs_xy_m must be > 0")
         if self.source not in ("canonical", "kinder-gator", "utkinect", "irds"):
             raise ConfigError(
                 f"ingest.source must be one of canonical, kinder-gator, utkinect, irds; got {self.source!r}"
@@ -74,16 +98,67 @@ class IngestSettings:
 
 @dataclass
 class SynthSettings:
-    """The synthetic default corpus (``kinect-nao synth``)."""
+    """The synthetic default corpus (``kinect-nao synth``; every parameter in docs/SYNTH.md)."""
 
     out_dir: str = "data/raw/synthetic"
     subjects: int = 10
     repetitions: int = 6
     seed: int = 0
+    #: Motions to generate (names of ``pipeline.synth.MOTION_NAMES``); empty = all ten.
+    motions: list[str] = field(default_factory=list)
+    #: Noise-free recordings: nominal 30 Hz times, no drops, no noise, every joint tracked.
+    clean: bool = False
+    #: Subjects: stature uniform in [min, max] m; segment proportions × N(1, proportion_sd).
+    stature_min_m: float = 1.50
+    stature_max_m: float = 1.95
+    proportion_sd: float = 0.03
+    #: Sensor set-up: distance and height ranges (m), the subject's turn (± deg).
+    camera_distance_min_m: float = 1.8
+    camera_distance_max_m: float = 3.5
+    camera_height_min_m: float = 0.6
+    camera_height_max_m: float = 1.2
+    user_yaw_max_deg: float = 20.0
+    #: Sensor artefacts: σ multiplier, AR(1) coefficient, dropped frames, dropped
+    #: bursts / occlusion episodes / spikes (Poisson means per recording).
+    noise_scale: float = 1.0
+    noise_ar_coef: float = 0.7
+    drop_prob: float = 0.03
+    burst_rate: float = 0.5
+    occlusion_rate: float = 0.6
+    spike_rate: float = 0.3
 
     def validate(self) -> None:
         if self.subjects < 1 or self.repetitions < 1:
             raise ConfigError("synth.subjects and synth.repetitions must be ≥ 1")
+        from pipeline.synth.motions import MOTION_NAMES
+
+        unknown = [m for m in self.motions if m not in MOTION_NAMES]
+        if unknown:
+            raise ConfigError(
+                f"synth.motions: unknown motion(s) {', '.join(unknown)}; known: {', '.join(MOTION_NAMES)}"
+            )
+        if not 0.5 < self.stature_min_m <= self.stature_max_m < 2.5:
+            raise ConfigError("synth.stature_min_m ≤ synth.stature_max_m required, within (0.5, 2.5) m")
+        if not 0 <= self.proportion_sd <= 0.1:
+            raise ConfigError("synth.proportion_sd must be in [0, 0.1]")
+        if not 0.5 <= self.camera_distance_min_m <= self.camera_distance_max_m <= 4.5:
+            raise ConfigError(
+                "synth.camera_distance_min_m ≤ synth.camera_distance_max_m required, within the "
+                "Kinect v2 range [0.5, 4.5] m"
+            )
+        if not 0 <= self.camera_height_min_m <= self.camera_height_max_m <= 2.5:
+            raise ConfigError("synth.camera_height_min_m ≤ synth.camera_height_max_m required, within [0, 2.5] m")
+        if not 0 <= self.user_yaw_max_deg < 60:
+            raise ConfigError("synth.user_yaw_max_deg must be in [0, 60)")
+        if self.noise_scale < 0:
+            raise ConfigError("synth.noise_scale must be ≥ 0")
+        if not 0 <= self.noise_ar_coef < 1:
+            raise ConfigError("synth.noise_ar_coef must be in [0, 1)")
+        if not 0 <= self.drop_prob < 0.5:
+            raise ConfigError("synth.drop_prob must be in [0, 0.5)")
+        for key in ("burst_rate", "occlusion_rate", "spike_rate"):
+            if getattr(self, key) < 0:
+                raise ConfigError(f"synth.{key} must be ≥ 0")
 
 
 @dataclass
@@ -102,6 +177,15 @@ class PreprocessSettings:
     short_rule: str = "shrink"
     hip_yaw_pitch: str = "zero"  # "zero" | "estimate"
     ankle_mode: str = "flat"  # "flat" | "foot"
+    #: "foot" ankle mode: AP0 = median foot angle over this many first valid frames
+    #: (the recording is assumed to start in a neutral stance; mapping.md §2.6).
+    foot_calibration_frames: int = 10
+    #: Up axis of the pelvis frame P, from SpineBase to this joint (mapping.md §1.4:
+    #: "SpineMid"). Kinect v1 sources use ``v1_pelvis_up``: their Spine joint (ingested
+    #: as SpineMid) sits ~7 cm above HipCenter and ~35° behind the trunk axis, so the
+    #: whole trunk ("SpineShoulder") defines P there (docs/PREPROCESS.md).
+    pelvis_up: str = "SpineMid"
+    v1_pelvis_up: str = "SpineShoulder"
     wrist_yaw: bool = False
     #: Recordings per Prefect task (keeps per-task overhead small).
     batch_size: int = 64
@@ -132,6 +216,11 @@ class PreprocessSettings:
             raise ConfigError("preprocess.ankle_mode must be 'flat' or 'foot'")
         if self.batch_size < 1:
             raise ConfigError("preprocess.batch_size must be ≥ 1")
+        if self.foot_calibration_frames < 1:
+            raise ConfigError("preprocess.foot_calibration_frames must be ≥ 1")
+        for key in ("pelvis_up", "v1_pelvis_up"):
+            if getattr(self, key) not in ("SpineMid", "SpineShoulder"):
+                raise ConfigError(f"preprocess.{key} must be 'SpineMid' or 'SpineShoulder'")
 
 
 @dataclass
@@ -181,6 +270,9 @@ class TrainingSettings:
     #: Run the Fig. 10 / Table VI experiments in the training flow.
     experiments: bool = False
     experiment_epochs: int = 60
+    #: Which Fig. 10 / Table VI grid ``run_experiments`` uses: "reduced" (a few
+    #: values per factor, for the default run) or "full" (the paper's ranges).
+    experiment_grid: str = "reduced"
 
     def validate(self) -> None:
         if self.epochs < 1:
@@ -208,6 +300,8 @@ class TrainingSettings:
             raise ConfigError("training.splits must be a non-empty list of 'random'/'subject'")
         if self.experiment_epochs < 1:
             raise ConfigError("training.experiment_epochs must be ≥ 1")
+        if self.experiment_grid not in ("reduced", "full"):
+            raise ConfigError("training.experiment_grid must be 'reduced' or 'full'")
 
 
 @dataclass
@@ -217,10 +311,15 @@ class HMMSettings:
     n_states: int = 5
     n_symbols: int = 12
     n_iter: int = 50
+    #: Probability mass mixed uniformly into every emission/transition row after
+    #: fitting, so a symbol unseen in a class's training data never scores -inf.
+    emission_floor: float = 1e-3
 
     def validate(self) -> None:
         if self.n_states < 1 or self.n_symbols < 2 or self.n_iter < 1:
             raise ConfigError("hmm.n_states ≥ 1, hmm.n_symbols ≥ 2 and hmm.n_iter ≥ 1 required")
+        if not 0 <= self.emission_floor < 1:
+            raise ConfigError("hmm.emission_floor must be in [0, 1)")
 
 
 @dataclass
@@ -250,28 +349,93 @@ class BalanceSettings:
     roll_threshold_deg: float = 2.0
     #: Extra safety margin required inside the support polygon, metres.
     margin_m: float = 0.0
+    #: Roll control's range for RealY, the CoM's lateral offset from the stance ankle
+    #: measured OUTWARD, metres (the sole less 2 cm each side; docs/BALANCE.md).
+    realy_min_m: float = -0.018
+    realy_max_m: float = 0.029
+    #: Support phase: "both" (a lifted foot by foot heights, else the paper's hip-roll
+    #: rule), "hip_roll" (the paper's rule only) or "feet" (foot heights only).
+    support_rule: str = "both"
+    #: A sole more than this above the other sole's plane is lifted, metres.
+    lift_threshold_m: float = 0.01
+    #: Passes of Algorithm 1 + 2 with the CoM recomputed by FK between them (paper: i = 0..2).
+    iterations: int = 3
+    #: Newton steps per level (ankles, then hips) of the final full-FK CoM correction.
+    correction_steps: int = 4
 
     def validate(self) -> None:
         if self.robot_version not in ("V5", "V4"):
             raise ConfigError("balance.robot_version must be 'V5' or 'V4'")
         if not self.realz_min_m < self.realz_max_m:
             raise ConfigError("balance.realz_min_m must be < balance.realz_max_m")
+        if not self.realy_min_m < self.realy_max_m:
+            raise ConfigError("balance.realy_min_m must be < balance.realy_max_m")
         if self.roll_threshold_deg < 0:
             raise ConfigError("balance.roll_threshold_deg must be ≥ 0")
+        if self.margin_m < 0:
+            raise ConfigError("balance.margin_m must be ≥ 0")
+        if self.support_rule not in ("both", "hip_roll", "feet"):
+            raise ConfigError("balance.support_rule must be 'both', 'hip_roll' or 'feet'")
+        if self.lift_threshold_m <= 0:
+            raise ConfigError("balance.lift_threshold_m must be > 0")
+        if self.iterations < 1:
+            raise ConfigError("balance.iterations must be ≥ 1")
+        if self.correction_steps < 0:
+            raise ConfigError("balance.correction_steps must be ≥ 0")
 
 
 @dataclass
 class LibrarySettings:
-    """Motion library selection weights (documented in pipeline.library)."""
+    """Motion library: exemplar selection and exports (rule in docs/LIBRARY.md)."""
 
     weight_confidence: float = 0.4
     weight_typicality: float = 0.3
     weight_stability: float = 0.3
+    #: Sakoe-Chiba band of the typicality DTW, as a fraction of normalised time
+    #: (1.0 = unconstrained).
+    dtw_band: float = 0.1
+    #: Joints compared by the typicality DTW: a ``FEATURE_SETS`` name or "all" (NAO_JOINTS).
+    dtw_feature_set: str = "paper14"
+    #: Stability score = 1 − exp(−min_margin_after / stability_scale_m); 0 if any infeasible frame.
+    stability_scale_m: float = 0.015
+    #: NAOqi / ROS exports: time of the first keyframe, seconds (NAOqi needs times > 0;
+    #: the robot moves from its current posture to the first pose in this time).
+    lead_in_s: float = 0.5
 
     def validate(self) -> None:
+        from pipeline.joints import FEATURE_SETS
+
         ws = (self.weight_confidence, self.weight_typicality, self.weight_stability)
         if any(w < 0 for w in ws) or sum(ws) <= 0:
             raise ConfigError("library weights must be ≥ 0 with a positive sum")
+        if not 0 < self.dtw_band <= 1:
+            raise ConfigError(f"library.dtw_band must be in (0, 1], got {self.dtw_band}")
+        if self.dtw_feature_set != "all" and self.dtw_feature_set not in FEATURE_SETS:
+            raise ConfigError(
+                f"library.dtw_feature_set must be 'all' or one of {sorted(FEATURE_SETS)}, "
+                f"got {self.dtw_feature_set!r}"
+            )
+        if self.stability_scale_m <= 0:
+            raise ConfigError("library.stability_scale_m must be > 0")
+        if self.lead_in_s <= 0:
+            raise ConfigError("library.lead_in_s must be > 0 (NAOqi keyframe times must be > 0)")
+
+
+@dataclass
+class FlowSettings:
+    """How the Prefect flows execute (the scale-out path is Dask via prefect-dask)."""
+
+    #: "thread" (Prefect's ThreadPoolTaskRunner) or "dask" (prefect-dask's DaskTaskRunner).
+    task_runner: str = "thread"
+    max_workers: int = 2
+    #: Address of an existing Dask scheduler ("" = start a local cluster with max_workers).
+    dask_address: str = ""
+
+    def validate(self) -> None:
+        if self.task_runner not in ("thread", "dask"):
+            raise ConfigError("flows.task_runner must be 'thread' or 'dask'")
+        if self.max_workers < 1:
+            raise ConfigError("flows.max_workers must be ≥ 1")
 
 
 @dataclass
@@ -290,6 +454,7 @@ class Settings:
     mlp: MLPSettings = field(default_factory=MLPSettings)
     balance: BalanceSettings = field(default_factory=BalanceSettings)
     library: LibrarySettings = field(default_factory=LibrarySettings)
+    flows: FlowSettings = field(default_factory=FlowSettings)
 
     def validate(self) -> None:
         for f in dataclasses.fields(self):

@@ -1,0 +1,220 @@
+"""Recognition speed: CNN training throughput, inference latency and throughput, baselines.
+
+Training speed is reported in samples/s and as a fraction of the machine's own
+float32 matmul rate measured in the same run (GFLOP/s of an n × n torch matmul),
+so numbers from different machines compare. The CNN's FLOPs per sample are
+counted analytically from Table V (a training step ≈ 3 × the forward FLOPs).
+
+Run: ``python -m benchmarks.bench_recognition [--device cpu|cuda|auto]
+[--threads N] [--quick]``. Writes ``benchmarks/results/recognition-<device>-<time>.json``
+(git-ignored) and prints it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from pipeline.atomic import write_json_atomic
+from pipeline.recognition.cnn import CNNClassifier, MotionCNN, count_parameters
+from pipeline.recognition.hmm import HMMClassifier
+from pipeline.recognition.mlp import MLPMotionClassifier
+from pipeline.recognition.training import make_optimizer, resolve_device
+
+RESULTS_DIR = Path(__file__).resolve().parent / "results"
+
+
+def _sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize()
+
+
+def matmul_gflops(device: torch.device, n: int = 1024, repeats: int = 10) -> float:
+    """Best-of-``repeats`` float32 matmul rate, GFLOP/s (2 n³ FLOPs per product)."""
+    a = torch.randn(n, n, device=device)
+    b = torch.randn(n, n, device=device)
+    for _ in range(2):
+        a @ b
+    _sync(device)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        a @ b
+        _sync(device)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * n**3 / best / 1e9
+
+
+def cnn_forward_flops(model: MotionCNN, n_frames: int = 120) -> int:
+    """Multiply-adds × 2 of one forward pass (convolutions and the linear layer)."""
+    flops, length = 0, n_frames
+    for name, layer in model.features.named_children():
+        if name.startswith("conv"):
+            length = length - layer.kernel_size[0] + 1
+            flops += 2 * length * layer.out_channels * layer.in_channels * layer.kernel_size[0]
+        elif name == "pool":
+            length = length // layer.kernel_size
+    flops += 2 * model.fc.in_features * model.fc.out_features
+    return flops
+
+
+def bench_training(device: torch.device, steps: int, batch_size: int = 121) -> dict[str, Any]:
+    """CNN training steps per second (Adam, cross-entropy, batch 121 × 120 × 14)."""
+    torch.manual_seed(0)
+    model = MotionCNN(14, 10).to(device).train()
+    opt = make_optimizer("adam", model.parameters(), 1e-4)
+    loss_fn = torch.nn.CrossEntropyLoss()
+    x = torch.randn(batch_size, 120, 14, device=device)
+    y = torch.randint(0, 10, (batch_size,), device=device)
+
+    def step() -> None:
+        opt.zero_grad(set_to_none=True)
+        loss_fn(model(x), y).backward()
+        opt.step()
+
+    for _ in range(3):
+        step()
+    _sync(device)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        step()
+    _sync(device)
+    seconds = time.perf_counter() - t0
+    samples_per_s = steps * batch_size / seconds
+    flops = 3 * cnn_forward_flops(model)
+    return {
+        "batch_size": batch_size,
+        "steps": steps,
+        "samples_per_s": samples_per_s,
+        "step_ms": 1000 * seconds / steps,
+        "train_flops_per_sample": flops,
+        "achieved_gflops": samples_per_s * flops / 1e9,
+    }
+
+
+def bench_inference(device: torch.device, repeats: int) -> dict[str, Any]:
+    """Batch-1 latency (network alone and through ``predict_proba``) and batch throughput."""
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    X = rng.standard_normal((24, 120, 14)).astype(np.float32)
+    y = np.repeat(np.arange(3), 8)
+    clf = CNNClassifier(epochs=1, batch_size=24, device=str(device.type), seed=0).fit(X, y)
+    model = clf.network_.eval()
+    x1 = torch.from_numpy(X[:1]).to(device)
+
+    def timed(fn: Callable[[], object], n: int) -> list[float]:
+        for _ in range(10):
+            fn()
+        _sync(device)
+        out = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            fn()
+            _sync(device)
+            out.append(time.perf_counter() - t0)
+        return out
+
+    with torch.inference_mode():
+        net = timed(lambda: model(x1), repeats)
+    api = timed(lambda: clf.predict_proba(X[:1]), repeats)
+    xb = torch.from_numpy(rng.standard_normal((256, 120, 14)).astype(np.float32)).to(device)
+    with torch.inference_mode():
+        batch = timed(lambda: model(xb), max(5, repeats // 20))
+
+    def q(v: list[float], p: float) -> float:
+        return 1000 * float(np.quantile(v, p))
+
+    return {
+        "batch1_network_ms_p50": q(net, 0.5),
+        "batch1_network_ms_p95": q(net, 0.95),
+        "batch1_predict_proba_ms_p50": q(api, 0.5),
+        "batch1_predict_proba_ms_p95": q(api, 0.95),
+        "batch256_samples_per_s": 256 / statistics.median(batch),
+    }
+
+
+def bench_baselines(n_classes: int = 10, per_class: int = 30) -> dict[str, Any]:
+    """HMM and MLP fit time and prediction throughput on random-walk sequences."""
+    rng = np.random.default_rng(0)
+    n = n_classes * per_class
+    lengths = rng.integers(40, 121, n)
+    X = np.zeros((n, 120, 14), dtype=np.float32)
+    for i, length in enumerate(lengths):
+        X[i, :length] = np.cumsum(0.05 * rng.standard_normal((length, 14)), axis=0)
+    y = np.repeat(np.arange(n_classes), per_class)
+    out: dict[str, Any] = {"n_sequences": n, "n_frames": int(lengths.sum())}
+    for name, clf in (("hmm", HMMClassifier()), ("mlp", MLPMotionClassifier(max_iter=200))):
+        t0 = time.perf_counter()
+        clf.fit(X, y, lengths)
+        fit_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        clf.predict_proba(X, lengths)
+        pred_s = time.perf_counter() - t0
+        out[name] = {"fit_seconds": fit_s, "predict_sequences_per_s": n / pred_s}
+    return out
+
+
+def run(device: str = "cpu", threads: int | None = None, quick: bool = False) -> dict[str, Any]:
+    """All measurements as one JSON-able dict."""
+    if threads:
+        torch.set_num_threads(threads)
+    dev = resolve_device(device)
+    gflops = matmul_gflops(dev)
+    train = bench_training(dev, steps=3 if quick else 15)
+    train["fraction_of_matmul_rate"] = train["achieved_gflops"] / gflops
+    result = {
+        "benchmark": "recognition",
+        "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "cpu_count": os.cpu_count(),
+            "torch_threads": torch.get_num_threads(),
+            "device": str(dev),
+            "device_name": torch.cuda.get_device_name(dev) if dev.type == "cuda" else "cpu",
+            "torch": torch.__version__,
+        },
+        "matmul_gflops": gflops,
+        "cnn_parameters": count_parameters(MotionCNN(14, 10)),
+        "cnn_forward_flops_per_sample": cnn_forward_flops(MotionCNN(14, 10)),
+        "cnn_training": train,
+        "cnn_inference": bench_inference(dev, repeats=50 if quick else 300),
+    }
+    if not quick:
+        result["baselines"] = bench_baselines()
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--device", default="cpu", choices=("cpu", "cuda", "auto"))
+    parser.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, no baselines")
+    parser.add_argument("--out", default=None, help="output JSON (default benchmarks/results/...)")
+    args = parser.parse_args(argv)
+    result = run(args.device, args.threads, args.quick)
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
+    out = (
+        Path(args.out)
+        if args.out
+        else RESULTS_DIR / f"recognition-{result['machine']['device'].split(':')[0]}-{stamp}.json"
+    )
+    write_json_atomic(out, result)
+    print(json.dumps(result, indent=2))
+    print(f"written {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,135 @@
+"""Prefect flow: the motion library of the best ABTN-balanced exemplar of each motion.
+
+Candidates are a motion's recordings that the saved CNN (``models/<dataset>/cnn``)
+recognises correctly; each is scored by recogniser confidence, typicality (DTW to
+the class medoid) and stability after ABTN (docs/LIBRARY.md), the best is kept and
+exported for NAOqi, Webots and ROS into ``models/motion_library/<dataset>/``.
+Regenerable on its own: ``kinect-nao library``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from prefect import flow, task
+
+from flows.common import say
+from pipeline.config import Settings
+from pipeline.errors import DataContractError
+
+def library_dir_for(settings: Settings, dataset: str) -> Path:
+    """Where a dataset's motion library lives."""
+    return Path(settings.paths.models_dir) / "motion_library" / dataset
+
+
+class LazyPositions(Mapping[str, np.ndarray]):
+    """recording_id → resampled human skeleton (n, 25, 3), loaded on first access.
+
+    The library needs the human skeleton only for the WBF/LLF fidelity of the chosen
+    entries, so the raw files are re-read and resampled just for those.
+    """
+
+    def __init__(self, ledger: pd.DataFrame, settings: Settings) -> None:
+        self._rows = ledger.set_index("recording_id")
+        self._settings = settings
+        self._cache: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, rid: str) -> np.ndarray:
+        if rid not in self._cache:
+            from pipeline.ingest.sources import load_ledger_recording
+            from pipeline.preprocess.interpolate import resample_recording
+
+            rec = load_ledger_recording(self._rows.loc[rid], rid, self._settings.ingest)
+            p = self._settings.preprocess
+            resampled, _ = resample_recording(rec, p.sample_rate_hz, p.inferred, p.max_gap_s)
+            self._cache[rid] = resampled.positions
+        return self._cache[rid]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._rows.index)
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+
+def library_candidates(predictions: pd.DataFrame, ledger: pd.DataFrame) -> pd.DataFrame:
+    """Candidate table from the CNN's per-recording predictions.
+
+    Returns columns ``recording_id, motion, subject, confidence`` (CNN probability of
+    the true class), ``correct`` (predicted == true), ``part`` (train/val/test of the
+    final model's split).
+    """
+    cnn = predictions[predictions["method"] == "cnn"].copy()
+    if cnn.empty:
+        raise DataContractError("no CNN predictions found: run the train flow first")
+    true_proba = np.array(
+        [row[f"proba_{row['true']}"] for _, row in cnn.iterrows()], dtype=np.float64
+    )
+    subjects = ledger.set_index("recording_id")["subject"].astype(str)
+    return pd.DataFrame({
+        "recording_id": cnn["recording_id"].astype(str).to_numpy(),
+        "motion": cnn["true"].astype(str).to_numpy(),
+        "subject": cnn["recording_id"].map(subjects).to_numpy(),
+        "confidence": true_proba,
+        "correct": (cnn["pred"] == cnn["true"]).to_numpy(),
+        "part": cnn["part"].to_numpy(),
+    })  # fmt: skip
+
+
+@task(name="build-library")
+def build_library_task(settings: Settings, dataset: str, processed_dir: str, models_dir: str, out_dir: str) -> dict[str, Any]:
+    """Select, balance (re-using the balance flow's results) and export the library."""
+    from pipeline.ingest.ledger import read_ledger
+    from pipeline.library.build import build_library
+    from pipeline.preprocess.store import read_angles
+
+    processed = Path(processed_dir)
+    pred_path = Path(models_dir) / "predictions.csv"
+    if not pred_path.is_file():
+        raise DataContractError(f"{pred_path} not found: run the train flow first")
+    ledger = read_ledger(processed / "recordings.parquet")
+    candidates = library_candidates(pd.read_csv(pred_path), ledger)
+    frames = read_angles(processed / "angles", recording_ids=list(candidates["recording_id"]))
+    angles = {rid: g.sort_values("frame").reset_index(drop=True) for rid, g in frames.groupby("recording_id")}
+    balanced_by_recording: dict[str, tuple[pd.DataFrame, pd.DataFrame]] = {}
+    bal_path, rep_path = processed / "balanced.parquet", processed / "balance_frames.parquet"
+    if bal_path.is_file() and rep_path.is_file():
+        bal, rep = pd.read_parquet(bal_path), pd.read_parquet(rep_path)
+        rep_groups = dict(list(rep.groupby("recording_id")))
+        for rid, g in bal.groupby("recording_id"):
+            if rid in angles and rid in rep_groups:
+                balanced_by_recording[rid] = (
+                    g.sort_values("frame").reset_index(drop=True),
+                    rep_groups[rid].reset_index(drop=True),
+                )
+    synthetic = bool((ledger["source"].astype(str) == "synthetic").any())
+    positions = LazyPositions(ledger[ledger["recording_id"].isin(angles)], settings)
+    return build_library(
+        angles,
+        candidates,
+        out_dir,
+        dataset=dataset,
+        synthetic=synthetic,
+        positions_by_recording=positions,
+        settings=settings,
+        balanced_by_recording=balanced_by_recording,
+    )
+
+
+@flow(name="library", log_prints=False, validate_parameters=False)
+def library_flow(settings: Settings, dataset: str, processed_dir: str | None = None) -> dict[str, Any]:
+    """Build ``models/motion_library/<dataset>/`` from processed data and the trained CNN."""
+    processed = processed_dir or str(Path(settings.paths.processed_dir) / dataset)
+    models_dir = str(Path(settings.paths.models_dir) / dataset)
+    out_dir = library_dir_for(settings, dataset)
+    say(f"[library] {dataset}: selecting the best balanced exemplar of each motion → {out_dir}")
+    lib = build_library_task(settings, dataset, processed, models_dir, str(out_dir))
+    for entry in lib["entries"]:
+        st = entry["stability"]
+        say(f"[library]   {entry['motion']:<24} {entry['recording_id']:<28} score {entry['score']['total']:.2f}"
+            f"  min margin {1000 * (st['min_margin_after_m'] or float('nan')):.1f} mm")
+    return {"library_dir": str(out_dir), "n_entries": len(lib["entries"])}

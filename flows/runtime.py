@@ -1,0 +1,191 @@
+"""How the flows talk to Prefect: a quiet, project-local Prefect server.
+
+Prefect 3 starts a temporary API server in a subprocess when ``PREFECT_API_URL`` is
+unset. That server shares the console and, when it shuts down, prints the
+task-run recorder's cancelled last flush (and, under load, SQLite "database is
+locked") as tracebacks (PrefectHQ/prefect#18934). A normal run of this project
+must print no traceback, so :func:`prefect_session` starts the same local server
+itself with its output going to ``$PREFECT_HOME/server.log``, points the client at
+it, and on exit scans that log: the known shutdown noise is ignored, anything else
+is reported in one line with the log's path. With ``PREFECT_API_URL`` set (a real
+Prefect server) nothing is started and the flows run against that server.
+
+``PREFECT_HOME`` defaults to ``.prefect/`` in the working directory (git-ignored) so
+the task cache that makes reruns cheap lives with the project.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+#: Settings applied before Prefect is imported (environment defaults; the user's
+#: own environment wins).
+PREFECT_ENV_DEFAULTS: dict[str, str] = {
+    "PREFECT_SERVER_ANALYTICS_ENABLED": "false",
+    "PREFECT_SERVER_DATABASE_TIMEOUT": "60",
+    "PREFECT_SERVER_DATABASE_CONNECTION_TIMEOUT": "30",
+    "PREFECT_LOGGING_LEVEL": "WARNING",
+    "PREFECT_UI_ENABLED": "false",
+    "PREFECT_CLI_PROMPT": "false",
+    "PREFECT_RESULTS_PERSIST_BY_DEFAULT": "false",
+}
+
+#: Server-log lines that are the known shutdown noise, not errors of a run.
+_KNOWN_NOISE = re.compile(
+    r"CancelledError|Cancelled via cancel scope|task_run_recorder|database is locked"
+    r"|send_telemetry_heartbeat|Event loop is closed|GeneratorExit"
+)
+
+log = logging.getLogger("kinect_nao.prefect")
+
+
+def configure_environment(home: str | Path | None = None) -> Path:
+    """Set Prefect's environment defaults (call before importing prefect).
+
+    Returns the ``PREFECT_HOME`` in use.
+    """
+    if home is not None:
+        os.environ["PREFECT_HOME"] = str(Path(home).resolve())
+    os.environ.setdefault("PREFECT_HOME", str(Path(".prefect").resolve()))
+    for key, value in PREFECT_ENV_DEFAULTS.items():
+        os.environ.setdefault(key, value)
+    prefect_home = Path(os.environ["PREFECT_HOME"])
+    prefect_home.mkdir(parents=True, exist_ok=True)
+    return prefect_home
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _start_server(log_path: Path, timeout_s: float = 60.0) -> tuple[subprocess.Popen, str]:
+    """Start Prefect's API app under uvicorn with its output in ``log_path``."""
+    import httpx
+    import prefect
+
+    port = _free_port()
+    env = {**os.environ, "PREFECT_UI_ENABLED": "0", "PREFECT__SERVER_EPHEMERAL": "1"}
+    env.pop("PREFECT_API_URL", None)
+    logf = open(log_path, "ab")  # noqa: SIM115 - closed by the caller via proc
+    proc = subprocess.Popen(
+        [
+            sys.executable, "-m", "uvicorn",
+            "--app-dir", str(Path(prefect.__file__).parent.parent),
+            "--factory", "prefect.server.api.server:create_app",
+            "--host", "127.0.0.1", "--port", str(port),
+            "--log-level", "error", "--lifespan", "on",
+        ],
+        env=env,
+        stdout=logf,
+        stderr=subprocess.STDOUT,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    proc._kinect_nao_log = logf  # type: ignore[attr-defined]
+    url = f"http://127.0.0.1:{port}/api"
+    deadline = time.monotonic() + timeout_s
+    with httpx.Client() as client:
+        while time.monotonic() < deadline:
+            if proc.poll() is not None:
+                raise RuntimeError(
+                    f"the local Prefect server exited with code {proc.returncode}; see {log_path}"
+                )
+            try:
+                if client.get(f"{url}/health", timeout=2).status_code == 200:
+                    return proc, url
+            except httpx.HTTPError:
+                pass
+            time.sleep(0.2)
+    proc.kill()
+    raise RuntimeError(f"the local Prefect server did not start in {timeout_s:.0f} s; see {log_path}")
+
+
+def _stop_server(proc: subprocess.Popen, grace_s: float = 1.5) -> None:
+    time.sleep(grace_s)  # let the task-run recorder flush its last batch
+    proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    proc._kinect_nao_log.close()  # type: ignore[attr-defined]
+
+
+def unexpected_server_errors(log_text: str) -> list[str]:
+    """Error lines of a server log that are not the known shutdown noise.
+
+    Parameters
+    ----------
+    log_text : str
+        The part of ``server.log`` written during this session.
+
+    Returns
+    -------
+    list of str
+        One entry per traceback or ERROR record whose text matches no known noise.
+    """
+    blocks: list[str] = []
+    current: list[str] = []
+    for line in log_text.splitlines():
+        starts = line.startswith("Traceback") or re.match(r"^\S.*\|\s*(ERROR|CRITICAL)\s*\|", line)
+        if starts and current:
+            blocks.append("\n".join(current))
+            current = []
+        if starts or current:
+            current.append(line)
+    if current:
+        blocks.append("\n".join(current))
+    return [b for b in blocks if not _KNOWN_NOISE.search(b)]
+
+
+def _quiet_prefect_loggers() -> None:
+    for name in ("prefect", "prefect.task_runs", "prefect.flow_runs", "prefect.server"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+@contextmanager
+def prefect_session(home: str | Path | None = None) -> Iterator[str]:
+    """Run the enclosed flows against a quiet local Prefect server (or ``PREFECT_API_URL``).
+
+    Yields
+    ------
+    str
+        The API URL in use.
+    """
+    prefect_home = configure_environment(home)
+    external = os.environ.get("PREFECT_API_URL")
+    if external:
+        yield external
+        return
+    from prefect.settings import PREFECT_API_URL, temporary_settings
+
+    log_path = prefect_home / "server.log"
+    offset = log_path.stat().st_size if log_path.exists() else 0
+    proc, url = _start_server(log_path)
+    try:
+        with temporary_settings(updates={PREFECT_API_URL: url}):
+            _quiet_prefect_loggers()
+            yield url
+    finally:
+        _stop_server(proc)
+        with open(log_path, "rb") as f:
+            f.seek(offset)
+            text = f.read().decode("utf-8", "replace")
+        errors = unexpected_server_errors(text)
+        if errors:
+            first = errors[0].splitlines()[-1][:200]
+            print(
+                f"warning: the local Prefect server logged {len(errors)} error(s) "
+                f"(first: {first}); full log: {log_path}",
+                file=sys.stderr,
+            )

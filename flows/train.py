@@ -1,0 +1,113 @@
+"""Prefect flow: train and evaluate the 1D-CNN, HMM and MLP on one dataset's tensors.
+
+Every method gets identical splits (``training.splits`` × ``training.seeds``). Metric
+files go to ``reports/metrics/by_dataset/<dataset>/`` and are merged into the
+cross-dataset tables in ``reports/metrics/`` that the report reads. The final models
+(with JSON sidecars) go to ``models/<dataset>/<method>/``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from prefect import flow, task
+
+from flows.common import say, task_runner_for
+from pipeline.atomic import write_json_atomic, write_with_atomic
+from pipeline.config import Settings, write_effective_config
+from pipeline.errors import DataContractError
+
+METRIC_TABLES = ("runs.csv", "summary.csv", "per_class.csv", "history.csv", "experiments.csv")
+
+
+def _load_tensors(processed_dir: str):
+    from pipeline.preprocess.tensors import load_tensors
+
+    path = Path(processed_dir) / "tensors.npz"
+    if not path.is_file():
+        raise DataContractError(f"{path} not found: run the preprocess flow first")
+    return load_tensors(path)
+
+
+@task(name="evaluate-methods")
+def evaluate_task(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> dict:
+    """Repeated evaluation of every method; writes the metric files into ``out_dir``."""
+    from pipeline.recognition.evaluation import evaluate_methods
+
+    ds = _load_tensors(processed_dir)
+    return evaluate_methods(ds, settings, out_dir, dataset, progress=say)
+
+
+@task(name="train-final-models")
+def final_models_task(processed_dir: str, settings: Settings, models_dir: str, dataset: str) -> dict:
+    """Train the deployable models on one split and save them with sidecars."""
+    from pipeline.recognition.evaluation import train_final_models
+
+    ds = _load_tensors(processed_dir)
+    result = train_final_models(ds, settings, models_dir, dataset, progress=say)
+    # keep the task result small: the predictions table is on disk (predictions_path)
+    return {k: v for k, v in result.items() if k != "predictions"}
+
+
+@task(name="experiments")
+def experiments_task(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> str:
+    """The paper's Fig. 10 / Table VI experiments; returns the experiments.csv path."""
+    from pipeline.recognition.experiments import run_experiments
+
+    ds = _load_tensors(processed_dir)
+    return str(run_experiments(ds, settings, out_dir, dataset, progress=say)["path"])
+
+
+def merge_metric_tables(metrics_dir: str | Path) -> list[Path]:
+    """Concatenate ``by_dataset/*/<table>`` into ``metrics_dir/<table>`` (atomic).
+
+    Returns the merged files written.
+    """
+    metrics_dir = Path(metrics_dir)
+    written = []
+    per_dataset = sorted(p for p in (metrics_dir / "by_dataset").glob("*") if p.is_dir())
+    for table in METRIC_TABLES:
+        frames = [pd.read_csv(d / table) for d in per_dataset if (d / table).is_file()]
+        target = metrics_dir / table
+        if frames:
+            merged = pd.concat(frames, ignore_index=True)
+            written.append(write_with_atomic(target, lambda tmp, m=merged: m.to_csv(tmp, index=False), suffix=".csv"))
+        elif target.exists():
+            target.unlink()
+    confusion: dict[str, Any] = {}
+    for d in per_dataset:
+        path = d / "confusion.json"
+        if path.is_file():
+            confusion.update(json.loads(path.read_text()))
+    if confusion:
+        written.append(write_json_atomic(metrics_dir / "confusion.json", confusion))
+    return written
+
+
+@flow(name="train", log_prints=False, validate_parameters=False)
+def train_flow(settings: Settings, dataset: str, processed_dir: str | None = None) -> dict[str, Any]:
+    """Evaluate CNN / HMM / MLP, train the final models and (optionally) run the experiments."""
+    processed = processed_dir or str(Path(settings.paths.processed_dir) / dataset)
+    metrics_dir = Path(settings.paths.reports_dir) / "metrics"
+    out_dir = metrics_dir / "by_dataset" / dataset
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_effective_config(settings, out_dir)
+    models_dir = Path(settings.paths.models_dir) / dataset
+    say(f"[train] {dataset}: evaluating cnn, hmm, mlp on splits {settings.training.splits} × seeds {settings.training.seeds}")
+    evaluation = evaluate_task(processed, settings, str(out_dir), dataset)
+    say(f"[train] {dataset}: training the final models → {models_dir}")
+    final = final_models_task(processed, settings, str(models_dir), dataset)
+    result: dict[str, Any] = {"dataset": dataset, "evaluation": evaluation, "final": final}
+    if settings.training.experiments:
+        say(f"[train] {dataset}: experiments (kernel, pool, learning rate, optimiser)")
+        result["experiments"] = experiments_task(processed, settings, str(out_dir), dataset)
+    merge_metric_tables(metrics_dir)
+    return result
+
+
+def run_train(settings: Settings, dataset: str, processed_dir: str | None = None) -> dict[str, Any]:
+    """Run :func:`train_flow` with the configured task runner."""
+    return train_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset, processed_dir)

@@ -1,0 +1,414 @@
+"""Build the motion library: best balanced exemplar per motion, exported (paper §4, last step).
+
+``build_library`` wires the pure pieces together: typicality by DTW to the class medoid
+(:mod:`pipeline.library.dtw`), ABTN balancing of every competing candidate and its
+stability figures, the scoring rule (:mod:`pipeline.library.select`), fidelity
+(:mod:`pipeline.library.fidelity`) and the exports (:mod:`pipeline.library.exports`); it
+writes ``models/motion_library/`` as docs/CONTRACTS.md specifies. The balance and
+similarity stages are imported only when no callable is passed, so this module imports
+without them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from pipeline.atomic import write_json_atomic, write_text_atomic
+from pipeline.config import LibrarySettings, Settings
+from pipeline.errors import DataContractError, PipelineError
+from pipeline.joints import FEATURE_SETS, NAO_JOINTS
+from pipeline.library.dtw import pairwise_dtw, typicality_from_distances
+from pipeline.library.exports import export_entry, library_trajectory, motion_slug
+from pipeline.library.fidelity import SimilarityFn, imitation_fidelity
+from pipeline.library.select import (
+    candidate_pools,
+    exemplars_from_scores,
+    score_candidates,
+    selection_rule_text,
+    selection_weights,
+)
+
+#: ``balance_fn(angles_df) -> (balanced_df, report_df)`` (pipeline.robot.balance_trajectory
+#: with its settings bound).
+BalanceFn = Callable[[pd.DataFrame], tuple[pd.DataFrame, pd.DataFrame]]
+
+LIBRARY_FORMAT_VERSION = "1.0"
+LIBRARY_FILE = "library.json"
+CANDIDATES_FILE = "candidates.csv"
+
+#: The stability figures of a library entry (docs/CONTRACTS.md).
+STABILITY_KEYS: tuple[str, ...] = (
+    "min_margin_before_m",
+    "min_margin_after_m",
+    "fraction_inside_before",
+    "fraction_inside_after",
+    "n_infeasible",
+)
+
+_MARGIN_BEFORE = ("margin_before_m", "margin_before")
+_MARGIN_AFTER = ("margin_after_m", "margin_after")
+
+#: Column order of candidates.csv (then any other input columns).
+CANDIDATE_COLUMNS: tuple[str, ...] = (
+    "motion", "recording_id", "subject", "correct", "confidence", "eligible", "pool",
+    "rank", "selected", "score_total", "score_confidence", "score_typicality",
+    "score_stability", "typicality", "dtw_to_medoid_rad", "is_medoid", "n_frames",
+    "duration_s", "min_margin_before_m", "min_margin_after_m", "fraction_inside_before",
+    "fraction_inside_after", "n_infeasible",
+)  # fmt: skip
+
+
+def _column(report: pd.DataFrame, names: tuple[str, ...]) -> np.ndarray:
+    for name in names:
+        if name in report.columns:
+            return pd.to_numeric(report[name], errors="coerce").to_numpy(dtype=np.float64)
+    raise DataContractError(
+        f"balance report lacks a {names[0]!r} column (has {list(report.columns)})"
+    )
+
+
+def stability_figures(report: pd.DataFrame) -> dict[str, float | int]:
+    """Stability figures of one balanced trajectory from its per-frame ABTN report.
+
+    Parameters
+    ----------
+    report : DataFrame, one row per frame
+        ``margin_before_m`` / ``margin_after_m`` (or ``margin_before`` / ``margin_after``):
+        signed distance of the CoM ground projection inside the support polygon, metres,
+        positive inside; optional bool ``feasible`` (ABTN found a balanced posture).
+
+    Returns
+    -------
+    dict
+        ``min_margin_before_m``, ``min_margin_after_m`` (metres, NaN-ignoring minima),
+        ``fraction_inside_before``, ``fraction_inside_after`` (share of frames with a margin
+        ≥ 0; NaN counts as outside) and ``n_infeasible`` (frames not feasible; without a
+        ``feasible`` column, frames whose margin after is < 0 or NaN).
+    """
+    before, after = _column(report, _MARGIN_BEFORE), _column(report, _MARGIN_AFTER)
+    if "feasible" in report.columns:
+        n_infeasible = int((~report["feasible"].fillna(False).astype(bool)).sum())
+    else:
+        n_infeasible = int((~(after >= 0)).sum())
+
+    def _min(x: np.ndarray) -> float:
+        return float(np.nanmin(x)) if np.isfinite(x).any() else float("nan")
+
+    def _inside(x: np.ndarray) -> float:
+        return float(np.mean(x >= 0)) if x.size else float("nan")
+
+    return {
+        "min_margin_before_m": _min(before),
+        "min_margin_after_m": _min(after),
+        "fraction_inside_before": _inside(before),
+        "fraction_inside_after": _inside(after),
+        "n_infeasible": n_infeasible,
+    }
+
+
+def default_balance_fn(settings: Settings) -> BalanceFn:
+    """``pipeline.robot.balance_trajectory`` bound to ``settings.balance`` (imported lazily)."""
+    import importlib
+
+    balance_trajectory = None
+    for name in ("pipeline.robot", "pipeline.robot.balance", "pipeline.robot.abtn"):
+        try:
+            balance_trajectory = getattr(importlib.import_module(name), "balance_trajectory", None)
+        except ImportError:
+            continue
+        if balance_trajectory is not None:
+            break
+    if balance_trajectory is None:
+        raise PipelineError(
+            "the balance stage (pipeline.robot.balance_trajectory) is not available; "
+            "pass balance_fn= or balanced_by_recording="
+        )
+    return lambda angles: balance_trajectory(angles, settings.balance)
+
+
+def default_similarity_fn() -> SimilarityFn:
+    """``pipeline.preprocess.similarity.imitation_scores`` (imported lazily)."""
+    try:
+        from pipeline.preprocess.similarity import imitation_scores
+    except ImportError as exc:
+        raise PipelineError(
+            f"the similarity metrics (pipeline.preprocess.similarity) are not available: {exc}; "
+            "pass similarity_fn= or leave positions_by_recording out"
+        ) from None
+    return imitation_scores
+
+
+def dtw_joints(settings: LibrarySettings) -> tuple[str, ...]:
+    """Joints compared by the typicality DTW (``dtw_feature_set``; "all" = NAO_JOINTS)."""
+    return (
+        NAO_JOINTS if settings.dtw_feature_set == "all" else FEATURE_SETS[settings.dtw_feature_set]
+    )
+
+
+def class_typicality(
+    trajectories: Mapping[str, pd.DataFrame], joints: tuple[str, ...], band: float
+) -> pd.DataFrame:
+    """DTW typicality of one class's candidates.
+
+    Parameters
+    ----------
+    trajectories : mapping recording_id → DataFrame
+        The class's candidates (raw mapped angles, radians, any lengths).
+    joints : tuple of str
+        Columns compared.
+    band : float
+        Sakoe-Chiba radius in normalised time.
+
+    Returns
+    -------
+    DataFrame
+        Indexed by recording id (sorted): ``typicality`` (0, 1], ``dtw_to_medoid_rad``,
+        ``is_medoid``.
+    """
+    rids = sorted(trajectories)
+    for rid in rids:
+        missing = [j for j in joints if j not in trajectories[rid].columns]
+        if missing:
+            raise DataContractError(f"recording {rid}: angles lack {missing}")
+        if not np.isfinite(trajectories[rid][list(joints)].to_numpy(dtype=np.float64)).all():
+            raise DataContractError(f"recording {rid}: angles hold NaN or infinite values")
+    dist = pairwise_dtw([trajectories[r][list(joints)].to_numpy() for r in rids], band=band)
+    medoid, d, typ = typicality_from_distances(dist)
+    return pd.DataFrame(
+        {"typicality": typ, "dtw_to_medoid_rad": d, "is_medoid": np.arange(len(rids)) == medoid},
+        index=pd.Index(rids, name="recording_id"),
+    )
+
+
+def _json_value(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _json_entry(entry: dict[str, Any]) -> dict[str, Any]:
+    """Plain-JSON copy of an entry: numpy scalars → Python, NaN / inf → null."""
+    return {
+        k: {kk: _json_value(vv) for kk, vv in v.items()} if isinstance(v, dict) else _json_value(v)
+        for k, v in entry.items()
+    }
+
+
+def _lookup(mapping: Mapping[Any, Any] | None, rid: str) -> Any:
+    if mapping is None:
+        return None
+    if rid in mapping:
+        return mapping[rid]
+    by_str = {str(k): v for k, v in mapping.items()}
+    return by_str.get(rid)
+
+
+def _unique_slugs(motions: list[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    used: set[str] = set()
+    for motion in motions:
+        base = slug = motion_slug(motion)
+        k = 2
+        while slug.lower() in used:
+            slug, k = f"{base}_{k}", k + 1
+        used.add(slug.lower())
+        out[motion] = slug
+    return out
+
+
+def build_library(
+    angles_by_recording: Mapping[str, pd.DataFrame],
+    candidates_df: pd.DataFrame,
+    out_dir: str | Path,
+    *,
+    dataset: str,
+    synthetic: bool,
+    balance_fn: BalanceFn | None = None,
+    similarity_fn: SimilarityFn | None = None,
+    positions_by_recording: Mapping[str, np.ndarray] | None = None,
+    settings: Settings | None = None,
+    balanced_by_recording: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None = None,
+) -> dict[str, Any]:
+    """Select, balance and export the best exemplar of every motion.
+
+    Parameters
+    ----------
+    angles_by_recording : mapping recording_id → DataFrame
+        Raw mapped (unbalanced) angles of each candidate: ``time_s`` (s) and the 24
+        :data:`~pipeline.joints.NAO_JOINTS`, radians, one row per frame.
+    candidates_df : DataFrame
+        One row per candidate recording: ``recording_id``, ``motion``, ``confidence``
+        (recogniser probability of the true class); optional ``correct`` (bool: predicted
+        class == motion; only these compete unless a motion has none), ``subject``,
+        ``typicality`` (else computed by DTW to the class medoid), any other columns.
+    out_dir : str or Path
+        The library folder (``models/motion_library``).
+    dataset : str
+        Dataset name recorded in library.json.
+    synthetic : bool
+        Whether the recordings are synthetic (recorded in library.json).
+    balance_fn : callable, optional
+        ``balance_fn(angles_df) -> (balanced_df, report_df)``; default
+        ``pipeline.robot.balance_trajectory(angles_df, settings.balance)``.
+    similarity_fn : callable, optional
+        ``similarity_fn(positions, angles_df) -> scores`` with ``wbf`` / ``llf``; default
+        ``pipeline.preprocess.similarity.imitation_scores`` when positions are given.
+    positions_by_recording : mapping recording_id → array (n, 25, 3), optional
+        Human skeletons (Kinect metres, frames aligned with the angles) for WBF / LLF;
+        without them the similarity figures are null.
+    settings : Settings, optional
+        ``settings.library`` (weights, DTW, stability scale, lead-in) and
+        ``settings.balance``; defaults when omitted.
+    balanced_by_recording : mapping recording_id → (balanced_df, report_df), optional
+        Precomputed ABTN results; ``balance_fn`` runs only for candidates not in it.
+
+    Returns
+    -------
+    dict
+        The library.json content (also written to ``out_dir/library.json``).
+
+    Raises
+    ------
+    DataContractError
+        Missing candidate columns, a competing candidate without angles, bad trajectories.
+    PipelineError
+        The balance / similarity stage is needed but not importable.
+    """
+    settings = settings if settings is not None else Settings()
+    lib = settings.library
+    out = Path(out_dir)
+    missing = [
+        c for c in ("recording_id", "motion", "confidence") if c not in candidates_df.columns
+    ]
+    if missing:
+        raise DataContractError(f"candidates table lacks column(s) {missing}")
+    cands = candidates_df.copy().reset_index(drop=True)
+    cands["recording_id"] = cands["recording_id"].astype(str)
+    cands["motion"] = cands["motion"].astype(str)
+    eligible, _pool = candidate_pools(cands)
+    cands["eligible_"] = eligible.to_numpy()
+
+    raw: dict[str, pd.DataFrame] = {}
+    for rid in cands.loc[cands["eligible_"], "recording_id"]:
+        angles = _lookup(angles_by_recording, rid)
+        if angles is None:
+            raise DataContractError(f"candidate {rid} has no angles in angles_by_recording")
+        raw[rid] = angles.reset_index(drop=True)
+
+    # Typicality: DTW to the class medoid among the motion's competing candidates.
+    joints = dtw_joints(lib)
+    typ_rows = []
+    for _motion, group in cands[cands["eligible_"]].groupby("motion", sort=True):
+        typ_rows.append(
+            class_typicality({r: raw[r] for r in group["recording_id"]}, joints, lib.dtw_band)
+        )
+    typ = (
+        pd.concat(typ_rows)
+        if typ_rows
+        else pd.DataFrame(columns=["typicality", "dtw_to_medoid_rad", "is_medoid"])
+    )
+    given = (
+        cands["typicality"]
+        if "typicality" in cands.columns
+        else pd.Series(np.nan, index=cands.index)
+    )
+    computed = cands["recording_id"].map(typ["typicality"])
+    cands["typicality"] = given.where(given.notna(), computed)
+    cands["dtw_to_medoid_rad"] = cands["recording_id"].map(typ["dtw_to_medoid_rad"])
+    cands["is_medoid"] = cands["recording_id"].map(typ["is_medoid"]).fillna(False).astype(bool)
+
+    # ABTN on every competing candidate, and its stability figures.
+    balance = balance_fn
+    balanced: dict[str, pd.DataFrame] = {}
+    figures: dict[str, dict[str, Any]] = {}
+    for rid, angles in raw.items():
+        pre = _lookup(balanced_by_recording, rid)
+        if pre is None:
+            if balance is None:
+                balance = default_balance_fn(settings)
+            pre = balance(angles)
+        bal_df, report = pre
+        if len(bal_df) != len(angles):
+            raise DataContractError(
+                f"candidate {rid}: balanced trajectory has {len(bal_df)} frames, raw {len(angles)}"
+            )
+        balanced[rid] = bal_df.reset_index(drop=True)
+        t = angles["time_s"].to_numpy(dtype=np.float64) if "time_s" in angles.columns else None
+        figures[rid] = {
+            **stability_figures(report),
+            "n_frames": len(angles),
+            "duration_s": float(t[-1] - t[0]) if t is not None and t.size else float("nan"),
+        }
+    fig_df = pd.DataFrame.from_dict(figures, orient="index")
+    for col in (*STABILITY_KEYS, "n_frames", "duration_s"):
+        cands[col] = cands["recording_id"].map(fig_df[col]) if len(fig_df) else np.nan
+    for col in ("n_frames", "n_infeasible"):
+        cands[col] = cands[col].astype("Int64")
+
+    scored = score_candidates(
+        cands.drop(columns=["eligible_"]), lib, stability_scale_m=lib.stability_scale_m
+    )
+    chosen = exemplars_from_scores(scored)
+
+    if positions_by_recording is not None and similarity_fn is None:
+        similarity_fn = default_similarity_fn()
+    slugs = _unique_slugs(chosen["motion"].tolist())
+    entries = []
+    for _, row in chosen.iterrows():
+        rid, motion = row["recording_id"], row["motion"]
+        raw_angles, bal = raw[rid], balanced[rid]
+        times = bal["time_s"] if "time_s" in bal.columns else raw_angles.get("time_s")
+        traj = library_trajectory(bal, None if times is None else times.to_numpy())
+        positions = _lookup(positions_by_recording, rid)
+        # Fidelity of ABTN itself: raw mapped vs balanced angles (before the one-motor tie).
+        fidelity = imitation_fidelity(positions, raw_angles, bal, similarity_fn)
+        files = export_entry(
+            traj,
+            out,
+            slugs[motion],
+            lead_in_s=lib.lead_in_s,
+            metadata={"motion": motion, "recording_id": rid, "dataset": dataset},
+        )
+        subject = row["subject"] if "subject" in row.index else None
+        entries.append(
+            {
+                "motion": motion,
+                "recording_id": rid,
+                "subject": None if subject is None or pd.isna(subject) else str(subject),
+                "n_frames": int(len(traj)),
+                "duration_s": float(traj["time_s"].iloc[-1] - traj["time_s"].iloc[0]),
+                "score": {
+                    "total": row["score_total"],
+                    "confidence": row["score_confidence"],
+                    "typicality": row["score_typicality"],
+                    "stability": row["score_stability"],
+                },
+                "reason": row["reason"],
+                "stability": {k: figures[rid][k] for k in STABILITY_KEYS},
+                "fidelity": fidelity,
+                "files": files,
+            }
+        )
+
+    ordered = [c for c in CANDIDATE_COLUMNS if c in scored.columns]
+    table = scored[ordered + [c for c in scored.columns if c not in ordered]]
+    write_text_atomic(out / CANDIDATES_FILE, table.to_csv(index=False))
+    library = {
+        "version": LIBRARY_FORMAT_VERSION,
+        "dataset": dataset,
+        "synthetic": bool(synthetic),
+        "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "selection": {"weights": selection_weights(lib), "rule": selection_rule_text(lib)},
+        "entries": [_json_entry(e) for e in entries],
+    }
+    write_json_atomic(out / LIBRARY_FILE, library, allow_nan=False)
+    return library

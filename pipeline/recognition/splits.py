@@ -1,0 +1,249 @@
+"""Train / validation / test splits shared by every method.
+
+* :func:`random_split`: the paper's split, 60 / 20 / 20 % of the recordings chosen at
+  random, stratified by class (§4: "These distributions are randomly selected").
+* :func:`subject_split`: subject-independent, about 60 / 20 / 20 % of the *subjects*,
+  so no subject appears in two parts (the stricter protocol: the paper's random split
+  lets a subject's other repetitions of a motion sit in the training set).
+* :func:`grouped_kfold` and :func:`leave_one_subject_out`: for small real datasets.
+
+Every function is deterministic given its seed, and evaluation computes each split
+once and hands the same indices to every method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.errors import DataContractError
+
+SPLIT_KINDS = ("random", "subject")
+
+
+@dataclass(frozen=True)
+class Split:
+    """Index arrays of one split.
+
+    Attributes
+    ----------
+    train, val, test : ndarray of int
+        Sorted, pairwise disjoint indices into the dataset.
+    kind : str
+        ``"random"``, ``"subject"``, ``"kfold"`` or ``"loso"``.
+    seed : int
+    fold : int
+        Fold number for the k-fold kinds (0 otherwise).
+    """
+
+    train: np.ndarray
+    val: np.ndarray
+    test: np.ndarray
+    kind: str
+    seed: int
+    fold: int = 0
+
+    def part_of(self, n: int) -> np.ndarray:
+        """Part name of each of ``n`` items: ``"train"``, ``"val"``, ``"test"`` or ``""``."""
+        out = np.full(n, "", dtype=object)
+        out[self.train], out[self.val], out[self.test] = "train", "val", "test"
+        return out
+
+
+def _counts(n: int, fractions: tuple[float, float, float]) -> tuple[int, int, int]:
+    """(train, val, test) sizes of ``n`` items: round val and test, train gets the rest.
+
+    With ≥ 3 items each part gets at least one; with fewer, train is filled first.
+    """
+    _, f_val, f_test = fractions
+    if n >= 3:
+        n_test = min(max(1, int(round(n * f_test))), n - 2)
+        n_val = min(max(1, int(round(n * f_val))), n - 1 - n_test)
+    else:
+        n_test = 1 if n == 2 and f_test > 0 else 0
+        n_val = 0
+    return n - n_val - n_test, n_val, n_test
+
+
+def _check_fractions(fractions: tuple[float, float, float]) -> None:
+    if len(fractions) != 3 or any(f < 0 for f in fractions) or not np.isclose(sum(fractions), 1):
+        raise DataContractError(
+            f"split fractions must be three non-negative numbers summing to 1, got {fractions}"
+        )
+
+
+def random_split(
+    y: np.ndarray,
+    seed: int,
+    fractions: tuple[float, float, float] = (0.6, 0.2, 0.2),
+) -> Split:
+    """Stratified random train / validation / test split (the paper's protocol).
+
+    Each class's items are shuffled and cut by :func:`_counts`, so every part holds
+    about the same class proportions.
+
+    Parameters
+    ----------
+    y : array-like, shape (n,)
+        Class labels.
+    seed : int
+    fractions : (train, val, test)
+
+    Returns
+    -------
+    Split
+    """
+    _check_fractions(fractions)
+    y = np.asarray(y)
+    rng = np.random.default_rng(seed)
+    parts: list[list[np.ndarray]] = [[], [], []]
+    for label in np.unique(y):
+        idx = rng.permutation(np.flatnonzero(y == label))
+        n_tr, n_va, _ = _counts(len(idx), fractions)
+        parts[0].append(idx[:n_tr])
+        parts[1].append(idx[n_tr : n_tr + n_va])
+        parts[2].append(idx[n_tr + n_va :])
+    train, val, test = (np.sort(np.concatenate(p)).astype(np.int64) for p in parts)
+    return Split(train, val, test, "random", seed)
+
+
+def _class_coverage(y: np.ndarray, parts: list[np.ndarray]) -> tuple[int, ...]:
+    """Number of classes present in train, val and test (train first: it matters most)."""
+    return tuple(len(np.unique(y[p])) if len(p) else 0 for p in parts)
+
+
+def subject_split(
+    groups: np.ndarray,
+    y: np.ndarray,
+    seed: int,
+    fractions: tuple[float, float, float] = (0.6, 0.2, 0.2),
+    n_candidates: int = 50,
+) -> Split:
+    """Subject-independent split: each subject's recordings all go to one part.
+
+    About ``fractions`` of the subjects go to each part. Of ``n_candidates`` seeded
+    shuffles of the subjects, the first one whose parts cover the most classes
+    (training set first) is kept, so a class is not lost to an unlucky draw when
+    few subjects performed it.
+
+    Parameters
+    ----------
+    groups : array-like, shape (n,)
+        Subject id of each recording.
+    y : array-like, shape (n,)
+        Class labels.
+    seed : int
+    fractions : (train, val, test)
+    n_candidates : int
+
+    Returns
+    -------
+    Split
+
+    Raises
+    ------
+    DataContractError
+        Fewer than three subjects.
+    """
+    _check_fractions(fractions)
+    groups, y = np.asarray(groups), np.asarray(y)
+    subjects = np.unique(groups)
+    if len(subjects) < 3:
+        raise DataContractError(
+            f"a subject-independent split needs ≥ 3 subjects, the data has {len(subjects)}"
+        )
+    n_tr, n_va, _ = _counts(len(subjects), fractions)
+    n_classes = len(np.unique(y))
+    rng = np.random.default_rng(seed)
+    best, best_cov = None, None
+    for _ in range(n_candidates):
+        perm = rng.permutation(subjects)
+        chosen = (perm[:n_tr], perm[n_tr : n_tr + n_va], perm[n_tr + n_va :])
+        parts = [np.flatnonzero(np.isin(groups, s)) for s in chosen]
+        cov = _class_coverage(y, parts)
+        if best_cov is None or cov > best_cov:
+            best, best_cov = parts, cov
+        if cov == (n_classes,) * 3:
+            break
+    assert best is not None
+    train, val, test = (p.astype(np.int64) for p in best)
+    return Split(train, val, test, "subject", seed)
+
+
+def make_split(kind: str, y: np.ndarray, groups: np.ndarray | None, seed: int) -> Split:
+    """``random_split`` or ``subject_split`` by name."""
+    if kind == "random":
+        return random_split(y, seed)
+    if kind == "subject":
+        if groups is None:
+            raise DataContractError("a subject split needs subject groups")
+        return subject_split(groups, y, seed)
+    raise DataContractError(f"unknown split kind {kind!r} (expected one of {SPLIT_KINDS})")
+
+
+def grouped_kfold(groups: np.ndarray, n_splits: int = 5, seed: int = 0) -> list[Split]:
+    """Subject k-fold: fold k's subjects are the test set, fold k+1's the validation set.
+
+    Parameters
+    ----------
+    groups : array-like, shape (n,)
+        Subject id of each recording.
+    n_splits : int
+        Folds (≥ 3, ≤ number of subjects).
+    seed : int
+        Seeds the assignment of subjects to folds.
+
+    Returns
+    -------
+    list of Split, one per fold
+    """
+    groups = np.asarray(groups)
+    subjects = np.unique(groups)
+    if not 3 <= n_splits <= len(subjects):
+        raise DataContractError(
+            f"grouped k-fold needs 3 ≤ n_splits ≤ {len(subjects)} subjects, got {n_splits}"
+        )
+    folds = np.array_split(np.random.default_rng(seed).permutation(subjects), n_splits)
+    out = []
+    for k in range(n_splits):
+        test_s, val_s = folds[k], folds[(k + 1) % n_splits]
+        test = np.flatnonzero(np.isin(groups, test_s))
+        val = np.flatnonzero(np.isin(groups, val_s))
+        train = np.flatnonzero(~np.isin(groups, np.concatenate([test_s, val_s])))
+        out.append(Split(train, val, test, "kfold", seed, fold=k))
+    return out
+
+
+def leave_one_subject_out(
+    groups: np.ndarray, seed: int = 0, val_fraction: float = 0.2
+) -> list[Split]:
+    """One split per subject: that subject is the test set.
+
+    The validation set is ``val_fraction`` of the remaining subjects (at least one),
+    chosen with ``seed``; the rest train.
+
+    Parameters
+    ----------
+    groups : array-like, shape (n,)
+    seed : int
+    val_fraction : float
+
+    Returns
+    -------
+    list of Split, one per subject (in sorted subject order)
+    """
+    groups = np.asarray(groups)
+    subjects = np.unique(groups)
+    if len(subjects) < 3:
+        raise DataContractError(f"leave-one-subject-out needs ≥ 3 subjects, got {len(subjects)}")
+    rng = np.random.default_rng(seed)
+    out = []
+    for k, subject in enumerate(subjects):
+        rest = rng.permutation(subjects[subjects != subject])
+        n_val = max(1, int(round(val_fraction * len(rest))))
+        test = np.flatnonzero(groups == subject)
+        val = np.flatnonzero(np.isin(groups, rest[:n_val]))
+        train = np.flatnonzero(np.isin(groups, rest[n_val:]))
+        out.append(Split(train, val, test, "loso", seed, fold=k))
+    return out

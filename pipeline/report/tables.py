@@ -1,0 +1,230 @@
+"""Report tables: one :class:`Table` model rendered as Markdown and as HTML, and the number formats.
+
+The builders (:mod:`pipeline.report.tables_recognition`, :mod:`pipeline.report.tables_stages`)
+are pure functions of the loaded inputs returning a :class:`Table` whose cells are already
+formatted text: the same strings go into ``report.md``, ``index.html`` and the Prefect
+artifacts, so the three never disagree. Number formats (``fmt_*``) live here; tests
+parse them back.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from pipeline.report.load import SYNTHETIC_LABEL, ReportData
+from pipeline.report.paper import (
+    method_key,
+)
+
+#: Shown for a value the input does not have.
+MISSING = "–"
+
+#: Display names of the metrics of ``summary.csv``.
+METRIC_NAMES: dict[str, str] = {
+    "accuracy": "Accuracy",
+    "precision_macro": "Precision (macro)",
+    "sensitivity_macro": "Sensitivity (macro)",
+    "specificity_macro": "Specificity (macro)",
+    "f1_macro": "F1 (macro)",
+}
+
+_METHOD_ORDER = {"cnn": 0, "mlp": 1, "hmm": 2}
+_SPLIT_ORDER = {"subject": 0, "random": 1}
+
+
+# --- formatting ------------------------------------------------------------------------------
+
+
+def _finite(x: Any) -> bool:
+    try:
+        return math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
+
+
+def fmt_num(x: Any, nd: int = 2) -> str:
+    """``x`` with ``nd`` decimals, or :data:`MISSING` for NaN / None."""
+    return f"{float(x):.{nd}f}" if _finite(x) else MISSING
+
+
+def fmt_int(x: Any) -> str:
+    """``x`` as an integer, or :data:`MISSING`."""
+    return str(int(round(float(x)))) if _finite(x) else MISSING
+
+
+def fmt_pct(x: Any, scale: float = 100.0, nd: int = 2) -> str:
+    """A fraction (``scale=100``) or a percentage (``scale=1``) shown in percent."""
+    return fmt_num(float(x) * scale, nd) if _finite(x) else MISSING
+
+
+def fmt_ci(mean: Any, low: Any, high: Any, scale: float = 100.0, nd: int = 2) -> str:
+    """``"mean [low, high]"`` in percent: the mean and its 95 % confidence interval."""
+    if not _finite(mean):
+        return MISSING
+    return f"{fmt_pct(mean, scale, nd)} [{fmt_pct(low, scale, nd)}, {fmt_pct(high, scale, nd)}]"
+
+
+def slug(text: str) -> str:
+    """Lower-case, dash-separated form of ``text`` (file names, HTML ids, artifact keys)."""
+    s = re.sub(r"[^a-z0-9]+", "-", str(text).lower()).strip("-")
+    return s or "x"
+
+
+def dataset_label(dataset: str, synthetic: bool) -> str:
+    """``dataset`` followed by " — SYNTHETIC data" when it is synthetic."""
+    return f"{dataset} — {SYNTHETIC_LABEL}" if synthetic else str(dataset)
+
+
+def method_label(method: str) -> str:
+    """A method's display name, with the paper's name where it differs (``mlp`` → ``MLP (paper: NN)``)."""
+    key = method_key(method)
+    if key == "mlp":
+        return f"{method} (paper: NN)"
+    return str(method)
+
+
+def method_sort_key(method: str) -> tuple[int, str]:
+    """CNN, MLP, HMM, then the rest alphabetically."""
+    return _METHOD_ORDER.get(method_key(method), 9), str(method)
+
+
+def split_sort_key(split: str) -> tuple[int, str]:
+    """subject, random, then the rest alphabetically."""
+    return _SPLIT_ORDER.get(str(split), 9), str(split)
+
+
+def group_sort_key(data: ReportData, key: tuple) -> tuple:
+    """Sort key of a (dataset, [method], split) group: real datasets first, CNN/MLP/HMM, subject/random."""
+    d, *rest = key
+    parts: list = [data.is_synthetic(d), d]
+    if len(rest) == 2:
+        parts.append(method_sort_key(rest[0]))
+    if rest:
+        parts.append(split_sort_key(rest[-1]))
+    return tuple(parts)
+
+
+# --- the table model -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Link:
+    """A table cell that links to a file (``href`` relative to ``index.html``; ``None`` = missing)."""
+
+    text: str
+    href: str | None
+
+    def __str__(self) -> str:
+        return self.text if self.href is not None else f"{self.text} (missing)"
+
+
+Cell = str | Link
+
+_NUMERIC_CELL = re.compile(r"^[-+–0-9.,%\[\]\s e]+$")
+
+
+def _md_escape(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+@dataclass
+class Table:
+    """A captioned table of preformatted cells.
+
+    Attributes
+    ----------
+    key : str
+        Lower-case, dash-separated id (HTML ``id``, Prefect artifact key).
+    caption : str
+        Caption (includes "SYNTHETIC data" where the rows are synthetic).
+    columns : list of str
+        Header cells.
+    rows : list of list of Cell
+        Body cells, ``len(columns)`` per row.
+    note : str
+        Optional line under the table (units, where the numbers come from).
+    """
+
+    key: str
+    caption: str
+    columns: list[str]
+    rows: list[list[Cell]] = field(default_factory=list)
+    note: str = ""
+
+    def to_markdown(self) -> str:
+        """A GitHub-flavoured Markdown table preceded by its bold caption."""
+        out = [f"**Table: {_md_escape(self.caption)}**", ""]
+        out.append("| " + " | ".join(_md_escape(c) for c in self.columns) + " |")
+        out.append("|" + "|".join("---" for _ in self.columns) + "|")
+        for row in self.rows:
+            cells = []
+            for c in row:
+                if isinstance(c, Link):
+                    cells.append(
+                        f"[{_md_escape(c.text)}]({c.href})"
+                        if c.href is not None
+                        else _md_escape(str(c))
+                    )
+                else:
+                    cells.append(_md_escape(c))
+            out.append("| " + " | ".join(cells) + " |")
+        if self.note:
+            out += ["", f"*{_md_escape(self.note)}*"]
+        return "\n".join(out) + "\n"
+
+    def to_html(self) -> str:
+        """An HTML ``<table>`` with a ``<caption>``, header and body (all text escaped)."""
+        esc = html.escape
+        parts = [
+            f'<table id="{esc(self.key)}">',
+            f"<caption>{esc(self.caption)}</caption>",
+            "<thead><tr>",
+        ]
+        parts += [f"<th>{esc(c)}</th>" for c in self.columns]
+        parts.append("</tr></thead><tbody>")
+        for row in self.rows:
+            parts.append("<tr>")
+            for c in row:
+                if isinstance(c, Link):
+                    inner = (
+                        f'<a href="{esc(c.href)}">{esc(c.text)}</a>'
+                        if c.href is not None
+                        else f'<span class="missing">{esc(str(c))}</span>'
+                    )
+                    parts.append(f"<td>{inner}</td>")
+                else:
+                    cls = ' class="num"' if _NUMERIC_CELL.match(c) and c.strip() else ""
+                    parts.append(f"<td{cls}>{esc(c)}</td>")
+            parts.append("</tr>")
+        parts.append("</tbody></table>")
+        if self.note:
+            parts.append(f'<p class="table-note">{esc(self.note)}</p>')
+        return "\n".join(parts) + "\n"
+
+    def to_records(self) -> list[dict[str, str]]:
+        """Rows as ``{column: text}`` dicts (for ``prefect.artifacts.create_table_artifact``)."""
+        return [
+            {col: str(c) for col, c in zip(self.columns, row, strict=True)} for row in self.rows
+        ]
+
+
+# --- labels of tables spanning datasets -----------------------------------------------------
+
+
+def labeller(data: ReportData) -> Callable[[str], str]:
+    """A function dataset → its label (" — SYNTHETIC data" appended where synthetic)."""
+    return lambda d: dataset_label(d, data.is_synthetic(d))
+
+
+def synthetic_rows_note(data: ReportData, datasets: Any) -> str:
+    """Caption suffix for a table whose rows span datasets, when any of them is synthetic."""
+    return (
+        f" (rows marked {SYNTHETIC_LABEL} are synthetic)"
+        if any(data.is_synthetic(d) for d in datasets)
+        else ""
+    )

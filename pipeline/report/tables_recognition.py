@@ -1,0 +1,321 @@
+"""Recognition tables: metrics vs the paper, training curves, experiments, optimisers, HMM grid.
+
+Pure functions of :class:`~pipeline.report.load.ReportData` returning
+:class:`~pipeline.report.tables.Table` objects of preformatted cells.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pandas as pd
+
+from pipeline.report.load import METRICS, ReportData
+from pipeline.report.paper import (
+    PAPER_ACCURACY_PCT,
+    PAPER_FIG8_EPOCHS,
+    PAPER_FIG8_FINAL,
+    PAPER_LABEL,
+    PAPER_METHOD_NAMES,
+    PAPER_OPTIMISER_ACCURACY_PCT,
+    PAPER_OPTIMISER_NAMES,
+    method_key,
+    optimiser_key,
+)
+from pipeline.report.tables import (
+    METRIC_NAMES,
+    MISSING,
+    Cell,
+    Table,
+    dataset_label,
+    fmt_ci,
+    fmt_int,
+    fmt_num,
+    fmt_pct,
+    group_sort_key,
+    method_label,
+    method_sort_key,
+    slug,
+    split_sort_key,
+    synthetic_rows_note,
+)
+
+# --- recognition -----------------------------------------------------------------------------
+
+
+def summary_metric_names(summary: pd.DataFrame) -> list[str]:
+    """The metrics of ``summary.csv``: the standard five first, then any others."""
+    present = list(dict.fromkeys(summary["metric"].astype(str)))
+    return [m for m in METRICS if m in present] + [m for m in present if m not in METRICS]
+
+
+def recognition_table(data: ReportData, dataset: str) -> Table:
+    """Metrics of one dataset per method and split (mean [95 % CI] over seeds), with the paper's accuracy.
+
+    Parameters
+    ----------
+    data : ReportData
+    dataset : str
+        A value of ``summary.csv``'s ``dataset`` column.
+    """
+    s = data.summary[data.summary["dataset"] == dataset]
+    scale = data.scales.get("summary", 100.0)
+    metrics = summary_metric_names(data.summary)
+    rows: list[list[Cell]] = []
+    pairs = sorted(
+        {(m, sp) for m, sp in zip(s["method"], s["split"], strict=True)},
+        key=lambda p: (method_sort_key(p[0]), split_sort_key(p[1])),
+    )
+    for method, split in pairs:
+        g = s[(s["method"] == method) & (s["split"] == split)].set_index("metric")
+        cells: list[Cell] = [method_label(method), str(split)]
+        for m in metrics:
+            if m in g.index:
+                r = g.loc[m]
+                r = r.iloc[0] if isinstance(r, pd.DataFrame) else r
+                cells.append(fmt_ci(r["mean"], r["ci95_low"], r["ci95_high"], scale))
+            else:
+                cells.append(MISSING)
+        n = g.loc["accuracy", "n_seeds"] if "accuracy" in g.index else g["n_seeds"].min()
+        n = n.iloc[0] if isinstance(n, pd.Series) else n
+        paper = PAPER_ACCURACY_PCT.get(method_key(method))
+        cells += [fmt_int(n), fmt_num(paper, 1) if paper is not None else MISSING]
+        rows.append(cells)
+    columns = [
+        "Method",
+        "Split",
+        *[f"{METRIC_NAMES.get(m, m)}, %" for m in metrics],
+        "n_seeds",
+        f"Accuracy, % — {PAPER_LABEL}",
+    ]
+    return Table(
+        key=f"recognition-{slug(dataset)}",
+        caption=f"Recognition metrics on {dataset_label(dataset, data.is_synthetic(dataset))} "
+        "(test set; mean [95 % CI] over seeds)",
+        columns=columns,
+        rows=rows,
+        note=f"Last column: the accuracy the paper reports on its own dataset ({PAPER_LABEL}: "
+        + ", ".join(
+            f"{PAPER_METHOD_NAMES[k]} {fmt_num(v, 1)} %" for k, v in PAPER_ACCURACY_PCT.items()
+        )
+        + "); not measured here.",
+    )
+
+
+def training_final_table(data: ReportData) -> Table:
+    """Final-epoch training/validation accuracy and loss per dataset and split (mean over seeds)."""
+    h = data.history
+    assert h is not None
+    scale = data.scales.get("history", 100.0)
+    group = ["dataset", "method", "split"] if "method" in h else ["dataset", "split"]
+    last = h.sort_values("epoch").groupby([*group, "seed"]).tail(1)
+    rows: list[list[Cell]] = []
+    for key, g in sorted(last.groupby(group), key=lambda kv: group_sort_key(data, kv[0])):
+        d = key[0]
+        rows.append(
+            [
+                dataset_label(d, data.is_synthetic(d)),
+                *[str(k) for k in key[1:]],
+                fmt_int(len(g)),
+                fmt_num(g["epoch"].mean(), 1),
+                fmt_pct(g["accuracy"].mean(), scale),
+                fmt_pct(g["val_accuracy"].mean(), scale),
+                fmt_num(g["loss"].mean(), 4),
+                fmt_num(g["val_loss"].mean(), 4),
+            ]
+        )
+    pad = [""] * (len(group) - 1)
+    rows.append(
+        [
+            f"{PAPER_LABEL}: own dataset, {PAPER_FIG8_EPOCHS} epochs",
+            *pad,
+            MISSING,
+            str(PAPER_FIG8_EPOCHS),
+            fmt_num(PAPER_FIG8_FINAL["accuracy"], 2),
+            fmt_num(PAPER_FIG8_FINAL["val_accuracy"], 2),
+            fmt_num(PAPER_FIG8_FINAL["loss"], 4),
+            fmt_num(PAPER_FIG8_FINAL["val_loss"], 4),
+        ]
+    )
+    return Table(
+        key="training-final",
+        caption="1D-CNN training curves: values at each seed's last epoch, mean over seeds"
+        + synthetic_rows_note(data, last["dataset"].unique()),
+        columns=[
+            "Dataset",
+            *[k.capitalize() for k in group[1:]],
+            "seeds",
+            "last epoch (mean)",
+            "train accuracy, %",
+            "val accuracy, %",
+            "train loss",
+            "val loss",
+        ],
+        rows=rows,
+        note=f"Last row: Fig. 8 of the paper ({PAPER_LABEL}).",
+    )
+
+
+# --- experiments -----------------------------------------------------------------------------
+
+
+def experiment_kind(name: str) -> str:
+    """``"kernel_size"``, ``"pool_size"``, ``"learning_rate"``, ``"optimizer"`` or the name itself."""
+    n = str(name).lower()
+    if "kernel" in n:
+        return "kernel_size"
+    if "pool" in n:
+        return "pool_size"
+    if "learn" in n or n in ("lr", "learning-rate"):
+        return "learning_rate"
+    if "optim" in n:
+        return "optimizer"
+    return n
+
+
+_EXPERIMENT_ORDER = {"kernel_size": 0, "pool_size": 1, "learning_rate": 2, "optimizer": 3}
+
+
+def experiment_sort_key(name: str) -> tuple[int, str]:
+    """Kernel size, pool size, learning rate, optimiser (the paper's order), then the rest."""
+    return _EXPERIMENT_ORDER.get(experiment_kind(name), 9), str(name)
+
+
+def experiment_means(exp: pd.DataFrame) -> pd.DataFrame:
+    """Mean train/val/test accuracy and seed count per (dataset, experiment, value).
+
+    A value the network could not take has empty accuracies (NaN means); the first
+    ``error`` text of the file, where it has that column, is kept.
+    """
+    agg: dict[str, tuple[str, Any]] = {
+        "n_seeds": ("seed", "nunique"),
+        "train_accuracy": ("train_accuracy", "mean"),
+        "val_accuracy": ("val_accuracy", "mean"),
+        "test_accuracy": ("test_accuracy", "mean"),
+    }
+    if "error" in exp:
+        exp = exp.assign(error=exp["error"].fillna("").astype(str))
+        agg["error"] = ("error", lambda e: next((x for x in e if x), ""))
+    return exp.groupby(["dataset", "experiment", "value"], sort=False).agg(**agg).reset_index()
+
+
+def value_sort_key(v: str) -> tuple[int, float, str]:
+    """Numbers first in numeric order, then text values alphabetically."""
+    try:
+        return 0, float(v), ""
+    except ValueError:
+        return 1, 0.0, v
+
+
+def _experiment_rows(means: pd.DataFrame, scale: float) -> tuple[list[list[Cell]], bool]:
+    has_error = "error" in means and bool((means["error"] != "").any())
+    rows: list[list[Cell]] = []
+    for exp, g in sorted(means.groupby("experiment"), key=lambda kv: experiment_sort_key(kv[0])):
+        for _, r in sorted(g.iterrows(), key=lambda kv: value_sort_key(kv[1]["value"])):
+            row: list[Cell] = [
+                str(exp),
+                str(r["value"]),
+                fmt_int(r["n_seeds"]),
+                fmt_pct(r["train_accuracy"], scale),
+                fmt_pct(r["val_accuracy"], scale),
+                fmt_pct(r["test_accuracy"], scale),
+            ]
+            if has_error:
+                row.append(str(r["error"]))
+            rows.append(row)
+    return rows, has_error
+
+
+_EXPERIMENT_COLUMNS = [
+    "Experiment",
+    "value",
+    "seeds",
+    "train accuracy, %",
+    "val accuracy, %",
+    "test accuracy, %",
+]
+
+
+def experiments_table(data: ReportData, dataset: str) -> Table:
+    """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
+    assert data.experiments is not None
+    scale = data.scales.get("experiments", 100.0)
+    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
+    means = means[~means["experiment"].map(experiment_kind).isin(["optimizer", "hmm_grid"])]
+    rows, has_error = _experiment_rows(means, scale)
+    return Table(
+        key=f"experiments-{slug(dataset)}",
+        caption=f"1D-CNN hyper-parameter experiments on {dataset_label(dataset, data.is_synthetic(dataset))} "
+        "(mean over seeds)",
+        columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
+        rows=rows,
+        note="Empty accuracies: the network could not be built with that value."
+        if has_error
+        else "",
+    )
+
+
+def hmm_grid_table(data: ReportData, dataset: str) -> Table | None:
+    """The HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
+    assert data.experiments is not None
+    scale = data.scales.get("experiments", 100.0)
+    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
+    means = means[means["experiment"].map(experiment_kind) == "hmm_grid"]
+    if means.empty:
+        return None
+    rows, has_error = _experiment_rows(means, scale)
+    return Table(
+        key=f"hmm-grid-{slug(dataset)}",
+        caption=f"HMM states × symbols grid on {dataset_label(dataset, data.is_synthetic(dataset))} "
+        "(value: states x symbols; mean over seeds)",
+        columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
+        rows=rows,
+    )
+
+
+def optimiser_table(data: ReportData, dataset: str) -> Table | None:
+    """Table VI analogue: test accuracy per optimiser (mean over seeds) beside the paper's."""
+    assert data.experiments is not None
+    scale = data.scales.get("experiments", 100.0)
+    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
+    opt = means[means["experiment"].map(experiment_kind) == "optimizer"]
+    if opt.empty:
+        return None
+    rows: list[list[Cell]] = []
+    for _, r in opt.sort_values("value").iterrows():
+        key = optimiser_key(str(r["value"]))
+        paper = PAPER_OPTIMISER_ACCURACY_PCT.get(key)
+        rows.append(
+            [
+                PAPER_OPTIMISER_NAMES.get(key, str(r["value"])),
+                fmt_int(r["n_seeds"]),
+                fmt_pct(r["val_accuracy"], scale),
+                fmt_pct(r["test_accuracy"], scale),
+                fmt_num(paper, 2) if paper is not None else MISSING,
+            ]
+        )
+    return Table(
+        key=f"optimisers-{slug(dataset)}",
+        caption=f"Optimisers (Table VI analogue) on {dataset_label(dataset, data.is_synthetic(dataset))}",
+        columns=[
+            "Optimiser",
+            "seeds",
+            "val accuracy, %",
+            "test accuracy, %",
+            f"accuracy, % — {PAPER_LABEL} (Table VI)",
+        ],
+        rows=rows,
+    )
+
+
+def paper_table() -> Table:
+    """The paper's reported accuracies (constants of :mod:`pipeline.report.paper`)."""
+    rows: list[list[Cell]] = [
+        [PAPER_METHOD_NAMES[k], fmt_num(v, 1)] for k, v in PAPER_ACCURACY_PCT.items()
+    ]
+    return Table(
+        key="paper-reported",
+        caption=f"Accuracy reported by the paper on its own dataset — {PAPER_LABEL}",
+        columns=["Method (paper's name)", "accuracy, %"],
+        rows=rows,
+    )
