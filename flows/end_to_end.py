@@ -13,7 +13,7 @@ from typing import Any
 from prefect import flow
 
 from flows.balance import balance_flow
-from flows.common import dataset_name_for, say
+from flows.common import dataset_name_for, say, task_runner_for
 from flows.library import library_flow
 from flows.preprocess import preprocess_flow
 from flows.report import report_flow
@@ -57,9 +57,10 @@ def end_to_end_flow(
     if raw_dir is None:
         raw_dir = ensure_default_corpus(settings)
     dataset = dataset_name_for(source, raw_dir, label_set)
-    pre = preprocess_flow(settings, raw_dir, source, label_set)
-    train = train_flow(settings, dataset)
-    balance = balance_flow(settings, dataset)
+    runner = task_runner_for(settings)
+    pre = preprocess_flow.with_options(task_runner=runner)(settings, raw_dir, source, label_set)
+    train = train_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset)
+    balance = balance_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset)
     library = library_flow(settings, dataset)
     report = report_flow(settings, primary_dataset=dataset)
     return {
@@ -70,3 +71,10 @@ def end_to_end_flow(
         "library": library,
         "report": report,
     }
+
+
+def run_end_to_end(
+    settings: Settings, raw_dir: str | None = None, source: str = "canonical", label_set: str | None = None
+) -> dict[str, Any]:
+    """Run :func:`end_to_end_flow` (the entry point of ``kinect-nao run``)."""
+    return end_to_end_flow(settings, raw_dir, source, label_set)

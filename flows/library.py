@@ -18,8 +18,10 @@ import pandas as pd
 from prefect import flow, task
 
 from flows.common import say
+from flows.preprocess import ITEMS_FILE, read_items
 from pipeline.config import Settings
 from pipeline.errors import DataContractError
+
 
 def library_dir_for(settings: Settings, dataset: str) -> Path:
     """Where a dataset's motion library lives."""
@@ -33,27 +35,27 @@ class LazyPositions(Mapping[str, np.ndarray]):
     entries, so the raw files are re-read and resampled just for those.
     """
 
-    def __init__(self, ledger: pd.DataFrame, settings: Settings) -> None:
-        self._rows = ledger.set_index("recording_id")
+    def __init__(self, items: Mapping[str, Any], settings: Settings) -> None:
+        self._items = dict(items)
         self._settings = settings
         self._cache: dict[str, np.ndarray] = {}
 
     def __getitem__(self, rid: str) -> np.ndarray:
         if rid not in self._cache:
-            from pipeline.ingest.sources import load_ledger_recording
+            from pipeline.ingest.sources import load_item
             from pipeline.preprocess.interpolate import resample_recording
 
-            rec = load_ledger_recording(self._rows.loc[rid], rid, self._settings.ingest)
+            rec = load_item(self._items[rid], self._settings.ingest)
             p = self._settings.preprocess
             resampled, _ = resample_recording(rec, p.sample_rate_hz, p.inferred, p.max_gap_s)
             self._cache[rid] = resampled.positions
         return self._cache[rid]
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._rows.index)
+        return iter(self._items)
 
     def __len__(self) -> int:
-        return len(self._rows)
+        return len(self._items)
 
 
 def library_candidates(predictions: pd.DataFrame, ledger: pd.DataFrame) -> pd.DataFrame:
@@ -107,7 +109,12 @@ def build_library_task(settings: Settings, dataset: str, processed_dir: str, mod
                     rep_groups[rid].reset_index(drop=True),
                 )
     synthetic = bool((ledger["source"].astype(str) == "synthetic").any())
-    positions = LazyPositions(ledger[ledger["recording_id"].isin(angles)], settings)
+    items_path = processed / ITEMS_FILE
+    positions = (
+        LazyPositions({k: v for k, v in read_items(items_path).items() if k in angles}, settings)
+        if items_path.is_file()
+        else None
+    )
     return build_library(
         angles,
         candidates,

@@ -134,6 +134,27 @@ def build_tensor_file(processed_dir: str, settings: Settings) -> dict[str, Any]:
     }
 
 
+ITEMS_FILE = "items.json"
+
+
+def write_items(items: list, path: Path) -> Path:
+    """Record the raw items of a run (so later stages can re-read one recording)."""
+    from dataclasses import asdict
+
+    from pipeline.atomic import write_json_atomic
+
+    return write_json_atomic(path, [asdict(it) for it in items])
+
+
+def read_items(path: Path) -> dict[str, Any]:
+    """recording_id → ``RawItem`` from ``items.json``."""
+    import json
+
+    from pipeline.ingest.sources import RawItem
+
+    return {d["item_id"]: RawItem(**d) for d in json.loads(Path(path).read_text())}
+
+
 def _remove_stale_parts(angles_dir: Path, keep: set[str]) -> int:
     removed = 0
     for path in angles_dir.rglob("*.parquet"):
@@ -171,6 +192,7 @@ def preprocess_flow(
     write_effective_config(settings, out)
 
     items, early_rows = discover(source, raw_dir, settings.ingest, label_set=label_set)
+    write_items(items, out / ITEMS_FILE)
     batches = list(batched(items, settings.preprocess.batch_size))
     say(f"[preprocess] {dataset}: {len(items)} recordings from {raw_dir} in {len(batches)} batches")
     progress = Progress("preprocess", total=len(batches))

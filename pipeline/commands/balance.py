@@ -1,0 +1,20 @@
+"""``kinect-nao balance``: ABTN balance control over a processed dataset (Prefect flow)."""
+
+from __future__ import annotations
+
+import argparse
+
+from pipeline.commands._common import add_dataset_argument, run_flow, settings_from
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_dataset_argument(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    from flows.balance import run_balance
+
+    settings = settings_from(args)
+    result = run_flow(run_balance, settings, args.dataset)
+    print(f"balance summary: {result['summary']}")
+    return 0

@@ -1,0 +1,20 @@
+"""``kinect-nao report``: write reports/index.html and reports/report.md (Prefect flow)."""
+
+from __future__ import annotations
+
+import argparse
+
+from pipeline.commands._common import add_dataset_argument, run_flow, settings_from
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_dataset_argument(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    from flows.report import report_flow
+
+    settings = settings_from(args)
+    paths = run_flow(report_flow, settings, args.dataset)
+    print(f"report: {paths['index_html']}")
+    return 0
