@@ -1,0 +1,257 @@
+"""IRDS / IntelliRehabDS (Miron et al., Data 2021): raw Kinect v2 text files.
+
+``RawDataCopy/<Subject>_<Date>_<Gesture>_<Rep>_<Correct>_<Position>.txt``: a
+``Version0.1`` line, then one line per frame::
+
+    frame,body,time_ms,(JointName,TrackingState,X,Y,Z,ProjX,ProjY),...   # 25 joints
+
+``TrackingState`` is ``Tracked`` / ``Inferred`` / ``NotTracked`` (kept as 2 / 1 / 0).
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from pipeline.errors import InputFileError
+from pipeline.ingest.rawfile import RawText, read_raw_text
+from pipeline.joints import INFERRED, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
+from pipeline.recording import Recording
+
+DATASET = "irds"
+#: Gesture label (file name field 3) → motion name (the IRDS README's list).
+GESTURES: dict[int, str] = {
+    0: "elbow_flexion_left",
+    1: "elbow_flexion_right",
+    2: "shoulder_flexion_left",
+    3: "shoulder_flexion_right",
+    4: "shoulder_abduction_left",
+    5: "shoulder_abduction_right",
+    6: "shoulder_forward_elevation",
+    7: "side_tap_left",
+    8: "side_tap_right",
+}
+#: Correctness label (file name field 5).
+CORRECTNESS: dict[int, str] = {1: "correct", 2: "incorrect", 3: "poor"}
+TRACKING_STATES: dict[str, int] = {
+    "Tracked": TRACKED,
+    "Inferred": INFERRED,
+    "NotTracked": NOT_TRACKED,
+}
+
+_N_JOINT_FIELDS = 7
+_N_FIELDS = 3 + _N_JOINT_FIELDS * len(KINECT_V2_JOINTS)
+_NAME = re.compile(
+    r"^(?P<subject>\d+)_(?P<date>\d+)_(?P<gesture>\d+)_(?P<rep>\d+)_(?P<correct>\d+)_(?P<position>[A-Za-z]+)\.txt$"
+)
+
+
+def looks_irds(first_line: str) -> bool:
+    """Whether a file's first line is an IRDS raw file's (``Version...`` or a frame with joints)."""
+    line = first_line.strip()
+    return line.startswith("Version") or "(SpineBase," in line
+
+
+def parse_irds_name(path: str | Path) -> dict[str, Any]:
+    """Metadata from an IRDS raw file name.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``<Subject>_<Date>_<Gesture>_<Rep>_<Correct>_<Position>.txt``.
+
+    Returns
+    -------
+    dict
+        ``recording_id`` (``irds_<stem>``), ``subject``, ``motion`` (``GESTURES``
+        name), ``repetition``, ``extra`` (``date_id``, ``gesture_id``,
+        ``correct_label`` 1/2/3, ``correctness``, ``position``).
+
+    Raises
+    ------
+    InputFileError
+        ``bad_filename`` if the name does not follow the pattern or the gesture
+        or correctness label is unknown.
+    """
+    path = Path(path)
+    match = _NAME.match(path.name)
+    if match is None:
+        raise InputFileError(
+            path,
+            "file name does not match <Subject>_<Date>_<Gesture>_<Rep>_<Correct>_<Position>.txt",
+            "bad_filename",
+        )
+    gesture, correct = int(match["gesture"]), int(match["correct"])
+    if gesture not in GESTURES or correct not in CORRECTNESS:
+        raise InputFileError(
+            path, f"unknown gesture label {gesture} or correctness label {correct}", "bad_filename"
+        )
+    return {
+        "recording_id": f"irds_{path.stem}",
+        "subject": match["subject"],
+        "motion": GESTURES[gesture],
+        "repetition": int(match["rep"]),
+        "extra": {
+            "date_id": match["date"],
+            "gesture_id": gesture,
+            "correct_label": correct,
+            "correctness": CORRECTNESS[correct],
+            "position": match["position"],
+        },
+    }
+
+
+def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = None) -> Recording:
+    """Parse an IRDS raw file already read into memory.
+
+    Parameters
+    ----------
+    raw : RawText
+        The file's text and hash.
+    metadata : dict, optional
+        Output of :func:`parse_irds_name` (parsed from ``raw.path`` if omitted).
+
+    Returns
+    -------
+    Recording
+        ``time_s`` (n_frames,) seconds since the first frame (raw origin in
+        ``extra["time_origin_ms"]``); ``positions`` (n_frames, 25, 3) metres, NaN
+        where NotTracked; ``states`` (n_frames, 25) int8 as recorded;
+        ``kinect_version`` 2; ``extra["frame_ids"]`` first/last sensor frame.
+
+    Raises
+    ------
+    InputFileError
+        ``header_only``, ``bad_columns`` (wrong field count or joint order),
+        ``bad_state`` (unknown tracking state word), ``non_numeric``.
+    """
+    path = raw.path
+    meta = dict(metadata if metadata is not None else parse_irds_name(path))
+    first, _, rest = raw.text.lstrip().partition("\n")
+    body = rest if first.strip().startswith("Version") else raw.text
+    body = body.replace("(", "").replace(")", "")
+    if not body.strip():
+        raise InputFileError(path, "header only, no frames", "header_only")
+    lines = np.array([ln for ln in body.splitlines() if ln.strip()])
+    n_fields = np.char.count(lines, ",") + 1
+    wrong_count = np.flatnonzero(n_fields != _N_FIELDS)
+    if wrong_count.size:
+        row = int(wrong_count[0])
+        raise InputFileError(
+            path,
+            f"frame line {row + 1} has {n_fields[row]} fields, expected {_N_FIELDS} "
+            "(frame, body, time_ms, 25 × (joint, state, x, y, z, px, py))",
+            "bad_columns",
+        )
+    j_cols = 3 + _N_JOINT_FIELDS * np.arange(len(KINECT_V2_JOINTS))
+    text_cols = {int(c) for c in np.r_[j_cols, j_cols + 1]}
+    num_cols = [c for c in range(_N_FIELDS) if c not in text_cols]
+    dtypes = {c: (str if c in text_cols else np.float64) for c in range(_N_FIELDS)}
+    try:
+        table = pd.read_csv(
+            io.StringIO(body),
+            header=None,
+            names=range(_N_FIELDS),
+            dtype=dtypes,
+            skipinitialspace=True,
+        )
+    except ValueError:
+        _raise_first_non_numeric(body, num_cols, path)
+        raise
+    n = len(table)
+    names = np.char.strip(table.iloc[:, j_cols].to_numpy(dtype=str))
+    wrong = names != np.asarray(KINECT_V2_JOINTS)[None, :]
+    if wrong.any():
+        row, j = (int(v[0]) for v in np.nonzero(wrong))
+        raise InputFileError(
+            path,
+            f"frame line {row + 1}: joint {j + 1} is {str(names[row, j])!r}, expected "
+            f"{KINECT_V2_JOINTS[j]!r} (Kinect v2 SDK order)",
+            "bad_columns",
+        )
+    words = np.char.strip(table.iloc[:, j_cols + 1].to_numpy(dtype=str))
+    vocabulary, inverse = np.unique(words, return_inverse=True)
+    codes = np.array([TRACKING_STATES.get(str(w), -1) for w in vocabulary], dtype=np.int64)
+    states_i = codes[inverse.reshape(words.shape)]
+    if (states_i < 0).any():
+        row, j = (int(v[0]) for v in np.nonzero(states_i < 0))
+        raise InputFileError(
+            path,
+            f"frame line {row + 1}: tracking state {str(words[row, j])!r} of {KINECT_V2_JOINTS[j]} "
+            "is not Tracked, Inferred or NotTracked",
+            "bad_state",
+        )
+    values = table.iloc[:, num_cols].to_numpy(dtype=np.float64)
+    states = states_i.astype(np.int8)
+    per_joint = values[:, 3:].reshape(n, len(KINECT_V2_JOINTS), 5)
+    positions = per_joint[:, :, :3].copy()
+    positions[states == NOT_TRACKED] = np.nan
+    time_ms = values[:, 2]
+    origin = float(time_ms[0]) if np.isfinite(time_ms[0]) else 0.0
+    extra = dict(meta.pop("extra", {}))
+    extra.update(
+        n_frames_raw=n,
+        time_origin_ms=origin,
+        first_frame_id=float(values[0, 0]),
+        last_frame_id=float(values[-1, 0]),
+        body_ids=sorted({int(v) for v in values[:, 1] if np.isfinite(v)}),
+    )
+    return Recording(
+        time_s=(time_ms - origin) / 1000.0,
+        positions=positions,
+        states=states,
+        dataset=DATASET,
+        source="irds",
+        source_path=str(path),
+        source_sha256=raw.sha256,
+        kinect_version=2,
+        extra=extra,
+        **meta,
+    )
+
+
+def _raise_first_non_numeric(body: str, num_cols: list[int], path: Path) -> None:
+    """Locate the first non-numeric cell among ``num_cols`` and raise ``non_numeric``."""
+    table = pd.read_csv(io.StringIO(body), header=None, names=range(_N_FIELDS), dtype=str)
+    sub = table.iloc[:, num_cols]
+    values = sub.apply(pd.to_numeric, errors="coerce")
+    bad = values.isna().to_numpy() & sub.notna().to_numpy()
+    if bad.any():
+        row, col = (int(v[0]) for v in np.nonzero(bad))
+        raise InputFileError(
+            path,
+            f"non-numeric value {str(sub.iat[row, col]).strip()!r} on frame line {row + 1}, "
+            f"field {num_cols[col] + 1}",
+            "non_numeric",
+        )
+
+
+def read_irds_raw(path: str | Path, max_file_mb: float | None = None) -> Recording:
+    """Read one IRDS raw Kinect v2 file (metadata from its name; no validation).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.txt`` file.
+    max_file_mb : float, optional
+        Refuse larger files (``too_large``).
+
+    Returns
+    -------
+    Recording
+        See :func:`recording_from_irds_text`.
+    """
+    meta = parse_irds_name(path)
+    return recording_from_irds_text(read_raw_text(path, max_file_mb), meta)
+
+
+def irds_files(raw_dir: str | Path) -> list[Path]:
+    """The raw files: ``raw_dir/RawDataCopy/*.txt`` if that folder exists, else ``raw_dir/*.txt``."""
+    raw_dir = Path(raw_dir)
+    base = raw_dir / "RawDataCopy" if (raw_dir / "RawDataCopy").is_dir() else raw_dir
+    return sorted(p for p in base.glob("*.txt") if p.is_file())
