@@ -1,0 +1,70 @@
+"""Vectorised "hold the previous value" and nearest-valid filling along the frame axis.
+
+The mapping's singular cases (mapping.md §2: shoulder pitch with a lateral arm,
+elbow yaw with a straight arm, ...) reuse the previous frame's value. Done frame
+by frame this is a Python loop; here it is a forward-fill of a masked array:
+the index of the last usable frame is a running maximum of masked frame indices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _last_index(usable: np.ndarray) -> np.ndarray:
+    n = usable.shape[0]
+    idx = np.arange(n).reshape((n,) + (1,) * (usable.ndim - 1))
+    idx = np.where(usable, idx, -1)
+    return np.maximum.accumulate(idx, axis=0)
+
+
+def hold_previous(values: np.ndarray, hold: np.ndarray, initial: float = 0.0) -> np.ndarray:
+    """Replace held frames by the value of the last non-held frame.
+
+    Parameters
+    ----------
+    values : array-like, shape (n,) or (n, k)
+        Raw per-frame values.
+    hold : array-like of bool, same shape as ``values``
+        True where the value cannot be determined and the previous one is kept.
+    initial : float
+        Value used while no earlier non-held frame exists (mapping.md: 0).
+
+    Returns
+    -------
+    ndarray, same shape as ``values``, float64
+    """
+    values = np.asarray(values, dtype=np.float64)
+    hold = np.asarray(hold, dtype=bool)
+    if values.shape != hold.shape:
+        raise ValueError(f"values {values.shape} and hold {hold.shape} differ in shape")
+    if values.shape[0] == 0:
+        return values.copy()
+    last = _last_index(~hold)
+    taken = np.take_along_axis(values, np.maximum(last, 0), axis=0)
+    return np.where(last >= 0, taken, initial)
+
+
+def fill_from_nearest(values: np.ndarray) -> np.ndarray:
+    """Fill NaN frames from the previous valid frame, leading NaNs from the first valid one.
+
+    Parameters
+    ----------
+    values : array-like, shape (n,) or (n, k)
+        Per-frame values, NaN where unknown. Columns are filled independently;
+        a column with no finite value stays NaN.
+
+    Returns
+    -------
+    ndarray, same shape, float64
+    """
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[0] == 0:
+        return values.copy()
+    finite = np.isfinite(values)
+    last = _last_index(finite)
+    forward = np.take_along_axis(values, np.maximum(last, 0), axis=0)
+    forward = np.where(last >= 0, forward, np.nan)
+    first = np.argmax(finite, axis=0)  # index of the first finite value per column
+    first_value = np.take_along_axis(values, first[None, ...], axis=0)
+    return np.where(last >= 0, forward, first_value)

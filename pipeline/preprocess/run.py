@@ -1,0 +1,214 @@
+"""One recording → NAO angle frames: resample → map (raw) → fill → smooth → clamp.
+
+Order (docs/PREPROCESS.md): the raw, unclamped angles are smoothed and only then
+clamped. Clamping first and smoothing after would let the filter overshoot the
+limits again (a Savitzky-Golay filter of order 5 rings at a clipped plateau);
+clamping last guarantees every stored angle is inside its limit.
+
+* Angles whose input joints are invalid at a frame (NaN from the mapping) are filled
+  from the nearest valid frame (forward fill, then back fill for a leading stretch);
+  the quality record reports how many frames were filled.
+* Angles that can wrap at ±π are unwrapped before smoothing and wrapped back after.
+* A recording that cannot be mapped raises :class:`~pipeline.errors.InputFileError`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from pipeline.config import PreprocessSettings
+from pipeline.errors import InputFileError
+from pipeline.joints import JOINT_INDEX, NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.preprocess.frames import is_mirrored
+from pipeline.preprocess.holds import fill_from_nearest
+from pipeline.preprocess.interpolate import Resampled, resample_recording
+from pipeline.preprocess.mapping import (
+    CIRCULAR_JOINTS,
+    input_joints,
+    limit_arrays,
+    nao_angle_array,
+    wrap_angle,
+)
+from pipeline.preprocess.smoothing import savgol_smooth, savgol_window_used
+from pipeline.recording import Recording
+
+#: Columns of every angle table, in order (``data/processed/angles``).
+FRAME_COLUMNS: tuple[str, ...] = ("recording_id", "frame", "time_s", *NAO_JOINTS)
+
+_CIRCULAR = np.array([j in CIRCULAR_JOINTS for j in NAO_JOINTS])
+
+
+def float32_limits(
+    limits: dict[str, tuple[float, float]] = NAO_V5_LIMITS,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint limits as float32 values that lie inside the float64 limits.
+
+    Rounding a clamped float64 angle to float32 can step just outside its limit; the
+    returned bounds are nudged inwards by one float32 step where needed.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (24,), float32 (``NAO_JOINTS`` order)
+    """
+    lo64, hi64 = limit_arrays(limits)
+    lo, hi = lo64.astype(np.float32), hi64.astype(np.float32)
+    lo = np.where(lo.astype(np.float64) < lo64, np.nextafter(lo, np.float32(np.inf)), lo)
+    hi = np.where(hi.astype(np.float64) > hi64, np.nextafter(hi, np.float32(-np.inf)), hi)
+    return lo.astype(np.float32), hi.astype(np.float32)
+
+
+def pelvis_up_for(rec: Recording, settings: PreprocessSettings) -> str:
+    """The pelvis-frame up joint for a recording: ``v1_pelvis_up`` for Kinect v1 sources."""
+    return settings.v1_pelvis_up if rec.kinect_version == 1 else settings.pelvis_up
+
+
+def _unmappable_reason(
+    raw: np.ndarray, res: Resampled, needs: dict[str, tuple[str, ...]]
+) -> str | None:
+    never = [j for i, j in enumerate(NAO_JOINTS) if np.isnan(raw[:, i]).all()]
+    if not never:
+        return None
+    untracked = sorted(
+        {k for j in never for k in needs[j] if not res.valid[:, JOINT_INDEX[k]].any()}
+    )
+    what = (
+        f"joints never tracked: {', '.join(untracked)}"
+        if untracked
+        else "their joints are never valid together"
+    )
+    return f"cannot map {', '.join(never)} ({what})"
+
+
+def smooth_angles(angles: np.ndarray, settings: PreprocessSettings) -> np.ndarray:
+    """Savitzky-Golay smoothing of finite angles, unwrapping the circular ones.
+
+    Parameters
+    ----------
+    angles : ndarray, shape (n, 24), radians, finite
+        ``NAO_JOINTS`` order.
+    settings : PreprocessSettings
+        ``savgol_window``, ``savgol_order``, ``short_rule``.
+
+    Returns
+    -------
+    ndarray, shape (n, 24), radians (circular columns wrapped into (−π, π])
+    """
+    x = angles.copy()
+    x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
+    x = savgol_smooth(x, settings.savgol_window, settings.savgol_order, settings.short_rule)
+    x[:, _CIRCULAR] = wrap_angle(x[:, _CIRCULAR])
+    return x
+
+
+def angle_frame(recording_id: str, time_s: np.ndarray, angles: np.ndarray) -> pd.DataFrame:
+    """The angle table of one recording (``FRAME_COLUMNS``).
+
+    Parameters
+    ----------
+    recording_id : str
+    time_s : ndarray, shape (n,), seconds since the first frame
+    angles : ndarray, shape (n, 24), radians, ``NAO_JOINTS`` order
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``recording_id`` (str), ``frame`` (int32), ``time_s`` (float32), joints (float32).
+    """
+    n = angles.shape[0]
+    data: dict[str, Any] = {
+        "recording_id": pd.Series([recording_id] * n, dtype="string"),
+        "frame": np.arange(n, dtype=np.int32),
+        "time_s": np.asarray(time_s, dtype=np.float32),
+    }
+    a32 = np.asarray(angles, dtype=np.float32)
+    for i, j in enumerate(NAO_JOINTS):
+        data[j] = a32[:, i]
+    return pd.DataFrame(data, columns=list(FRAME_COLUMNS))
+
+
+def preprocess_recording(
+    rec: Recording, settings: PreprocessSettings | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Resample, map, smooth and clamp one recording.
+
+    Parameters
+    ----------
+    rec : Recording
+        Canonical recording (Kinect v2 joint set; v1 sources after ingest).
+    settings : PreprocessSettings, optional
+        Default: ``PreprocessSettings()`` (30 Hz, SG order 5 / window 13, ...).
+
+    Returns
+    -------
+    frames_df : pandas.DataFrame, shape (n, 27)
+        ``recording_id``, ``frame`` (int32, 0…n−1), ``time_s`` (float32, seconds since
+        the first resampled frame), then ``NAO_JOINTS`` (float32 radians, inside the
+        NAO V5 limits).
+    quality : dict
+        The resampling quality (``n_frames``, ``duration_s``, ``max_gap_s``,
+        ``n_long_gaps``, ...; see :func:`~pipeline.preprocess.interpolate.resample_recording`)
+        plus ``frames_filled`` / ``filled_fraction`` (frames where some angle was filled
+        from the nearest valid frame), ``filled_joints``, ``savgol_window`` (0 = not
+        smoothed), ``smoothing`` ("savgol", "savgol_shrunk" or "none"), ``n_clamped``
+        (angle samples moved onto a limit), ``mirrored_fraction``, ``pelvis_up`` (the
+        pelvis frame's up joint used, see :func:`pelvis_up_for`).
+
+    Raises
+    ------
+    InputFileError
+        With ``rec.source_path`` and a code: ``no_valid_samples``, ``non_increasing_time``,
+        ``too_short`` (< 2 resampled frames), ``joint_never_valid`` (an angle's input
+        joints are never valid together), ``too_few_valid_frames`` (< 2 frames where
+        every angle is valid).
+    """
+    s = settings or PreprocessSettings()
+    res, quality = resample_recording(rec, s.sample_rate_hz, s.inferred, s.max_gap_s)
+    if res.n_frames < 2:
+        raise InputFileError(
+            rec.source_path,
+            f"only {res.n_frames} frame after resampling at {s.sample_rate_hz:g} Hz "
+            f"({quality['duration_s']:.3f} s of data); need at least 2",
+            "too_short",
+        )
+    pelvis_up = pelvis_up_for(rec, s)
+    raw = nao_angle_array(
+        res.positions, res.valid, s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, clamp=False,
+        foot_calibration_frames=s.foot_calibration_frames, pelvis_up=pelvis_up,
+    )  # fmt: skip
+    needs = input_joints(s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, pelvis_up)
+    reason = _unmappable_reason(raw, res, needs)
+    if reason:
+        raise InputFileError(rec.source_path, reason, "joint_never_valid")
+    missing = np.isnan(raw)
+    frame_missing = missing.any(axis=1)
+    n_complete = int((~frame_missing).sum())
+    if n_complete < 2:
+        raise InputFileError(
+            rec.source_path,
+            f"only {n_complete} of {res.n_frames} resampled frames have every angle valid; need at least 2",
+            "too_few_valid_frames",
+        )
+    filled = fill_from_nearest(raw) if frame_missing.any() else raw
+    smoothed = smooth_angles(filled, s)
+    lo, hi = float32_limits()
+    a32 = smoothed.astype(np.float32)
+    clamped = np.clip(a32, lo, hi)
+    window = savgol_window_used(res.n_frames, s.savgol_window, s.savgol_order, s.short_rule)
+    mirrored = is_mirrored(res.positions, res.valid)
+    quality |= {
+        "frames_filled": int(frame_missing.sum()),
+        "filled_fraction": float(frame_missing.mean()),
+        "filled_joints": [j for i, j in enumerate(NAO_JOINTS) if missing[:, i].any()],
+        "savgol_window": int(window),
+        "smoothing": "none"
+        if window == 0
+        else ("savgol" if window == s.savgol_window else "savgol_shrunk"),
+        "n_clamped": int(np.sum(clamped != a32)),
+        "mirrored_fraction": float(mirrored.mean()),
+        "pelvis_up": pelvis_up,
+    }
+    frames_df = angle_frame(rec.recording_id, res.time_s - res.time_s[0], clamped)
+    return frames_df, quality
