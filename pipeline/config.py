@@ -124,7 +124,7 @@ class SynthSettings:
     noise_ar_coef: float = 0.7
     drop_prob: float = 0.03
     burst_rate: float = 0.5
-    occlusion_rate: float = 0.6
+    occlusion_rate: float = 1.0
     spike_rate: float = 0.3
 
     def validate(self) -> None:
@@ -358,6 +358,10 @@ class BalanceSettings:
     support_rule: str = "both"
     #: A sole more than this above the other sole's plane is lifted, metres.
     lift_threshold_m: float = 0.01
+    #: Support-phase runs shorter than this many frames are merged away (1 = off, the
+    #: paper); only unconfirmed hip-roll single support and short double-support gaps
+    #: between same-foot single support are changed (pipeline.robot.support.debounce_phases).
+    min_phase_frames: int = 1
     #: Passes of Algorithm 1 + 2 with the CoM recomputed by FK between them (paper: i = 0..2).
     iterations: int = 3
     #: Newton steps per level (ankles, then hips) of the final full-FK CoM correction.
@@ -380,6 +384,8 @@ class BalanceSettings:
             raise ConfigError("balance.lift_threshold_m must be > 0")
         if self.iterations < 1:
             raise ConfigError("balance.iterations must be ≥ 1")
+        if self.min_phase_frames < 1:
+            raise ConfigError("balance.min_phase_frames must be ≥ 1")
         if self.correction_steps < 0:
             raise ConfigError("balance.correction_steps must be ≥ 0")
 

@@ -1,0 +1,99 @@
+"""Fixtures of the robot tests: the reference URDF in Pinocchio, designed NAO motions."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
+from tests.conftest import ROOT
+
+URDF_PATH = ROOT.parent / "shared" / "reference" / "nao_v50.urdf"
+LIMITS_LO = np.array([NAO_V5_LIMITS[n][0] for n in NAO_JOINTS])
+LIMITS_HI = np.array([NAO_V5_LIMITS[n][1] for n in NAO_JOINTS])
+
+
+def stripped_urdf(src: Path, dst: Path) -> Path:
+    """Copy ``src`` without <visual>/<collision> elements (the meshes are not available)."""
+    tree = ET.parse(src)
+    for link in tree.getroot().iter("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    tree.write(dst)
+    return dst
+
+
+class PinocchioNao:
+    """The V5.0 URDF in Pinocchio with a free-flyer root (keeps the torso's inertia)."""
+
+    def __init__(self, urdf: Path) -> None:
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        self.idx_q = np.array(
+            [self.model.joints[self.model.getJointId(n)].idx_q for n in NAO_JOINTS]
+        )
+        self.q0 = pin.neutral(self.model)
+
+    def configuration(self, angles: np.ndarray) -> np.ndarray:
+        """Pinocchio configuration for one frame of NAO angles (24,), free flyer at identity."""
+        q = self.q0.copy()
+        q[self.idx_q] = angles
+        return q
+
+    def com(self, angles: np.ndarray) -> np.ndarray:
+        """CoM per frame, shape (n, 3), metres, in the torso (= world) frame."""
+        return np.array([
+            self.pin.centerOfMass(self.model, self.data, self.configuration(a)).copy() for a in angles
+        ])  # fmt: skip
+
+    def frame(self, angles: np.ndarray, name: str) -> np.ndarray:
+        """Homogeneous transform of a URDF body frame for one frame of angles (24,)."""
+        self.pin.framesForwardKinematics(self.model, self.data, self.configuration(angles))
+        fid = self.model.getFrameId(name, self.pin.FrameType.BODY)
+        return self.data.oMf[fid].homogeneous.copy()
+
+
+@pytest.fixture(scope="session")
+def pinocchio_nao(tmp_path_factory: pytest.TempPathFactory) -> PinocchioNao:
+    """Pinocchio model of ``../shared/reference/nao_v50.urdf`` (skips when absent)."""
+    pytest.importorskip("pinocchio")
+    if not URDF_PATH.is_file():
+        pytest.skip(f"reference URDF not found at {URDF_PATH}")
+    return PinocchioNao(stripped_urdf(URDF_PATH, tmp_path_factory.mktemp("urdf") / "nao.urdf"))
+
+
+def random_angles(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
+    """Uniform random NAO angles (n, 24) within the V5 limits (scaled about 0), HipYawPitch tied."""
+    q = rng.uniform(LIMITS_LO, LIMITS_HI, size=(n, len(NAO_JOINTS))) * scale
+    q[:, NAO_JOINTS.index("RHipYawPitch")] = q[:, NAO_JOINTS.index("LHipYawPitch")]
+    return q
+
+
+def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
+    """A designed NAO motion: each named joint goes 0 → peak → 0 (sin² profile).
+
+    Ankles come from the preprocess stage's flat mode, AnklePitch = −(HipPitch + KneePitch)
+    and AnkleRoll = −HipRoll, clipped to the joint limits, as the mapping produces them.
+    Columns: recording_id, frame, time_s (30 Hz), then the 24 NAO joints.
+    """
+    t = np.arange(n) / 30.0
+    s = np.sin(np.pi * np.arange(n) / (n - 1)) ** 2
+    df = pd.DataFrame(0.0, index=range(n), columns=list(NAO_JOINTS))
+    for name, peak in peaks.items():
+        df[name] = peak * s
+    for side in "LR":
+        df[f"{side}AnklePitch"] = -(df[f"{side}HipPitch"] + df[f"{side}KneePitch"])
+        df[f"{side}AnkleRoll"] = -df[f"{side}HipRoll"]
+    df[list(NAO_JOINTS)] = np.clip(df[list(NAO_JOINTS)].to_numpy(), LIMITS_LO, LIMITS_HI)
+    df.insert(0, "time_s", t)
+    df.insert(0, "frame", np.arange(n))
+    df.insert(0, "recording_id", recording_id)
+    return df
