@@ -36,12 +36,12 @@ def ensure_default_corpus(settings: Settings) -> str:
     if (synth_dir / "manifest.csv").is_file():
         return str(synth_dir)
     if raw_dir_is_empty(raw):
-        from pipeline.synth.generate import write_corpus
+        from pipeline.synth import write_corpus_from_settings
 
         s = settings.synth
         say(f"[synth] data/raw is empty: generating the SYNTHETIC default corpus "
             f"({s.subjects} subjects × {s.repetitions} repetitions × 10 motions) → {synth_dir}")
-        write_corpus(synth_dir, subjects=s.subjects, repetitions=s.repetitions, seed=s.seed)
+        write_corpus_from_settings(settings.synth, synth_dir)
         return str(synth_dir)
     return str(raw)
 

@@ -1,0 +1,465 @@
+"""Generate the synthetic Kinect v2 corpus: subjects × motions × repetitions.
+
+One recording = subject (body, stance, style) + motion script (keyframes for this
+repetition) → minimum-jerk channels at the frame timestamps → balanced skeleton in
+the world frame → Kinect camera space → sensor artefacts. Every stage draws from its
+own seeded stream (:mod:`pipeline.synth.seeding`), so the same seed gives the same
+bytes, and a recording does not depend on how many others are generated.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.atomic import write_json_atomic
+from pipeline.config import SynthSettings
+from pipeline.errors import ConfigError
+from pipeline.ingest.canonical import manifest_row, write_canonical_csv, write_manifest
+from pipeline.joints import TRACKED
+from pipeline.recording import Recording
+from pipeline.synth import anthropometry, body_model, keyframes, sensor
+from pipeline.synth import motions as motions_module
+from pipeline.synth.body_model import BodyState, balanced_skeleton
+from pipeline.synth.camera import (
+    CameraModel,
+    CameraPlacement,
+    kinect_from_world,
+    repetition_placement,
+    sample_session,
+)
+from pipeline.synth.keyframes import MotionPlan, plan_motion
+from pipeline.synth.motions import MOTION_NAMES, MOTIONS
+from pipeline.synth.seeding import Stream, rng_for
+from pipeline.synth.sensor import (
+    SensorModel,
+    SensorOutput,
+    apply_sensor_model,
+    nominal_times,
+    sample_frame_times,
+)
+from pipeline.synth.subjects import PopulationModel, Subject, sample_subject, subject_label
+
+#: Bumped whenever the same seed would give different data.
+GENERATOR_VERSION = "1.0.0"
+DATASET = "synthetic"
+SOURCE = "synthetic"
+RECORDING_ID_RE = re.compile(r"^syn_s\d+_[a-z_]+_r\d+$")
+
+
+@dataclass
+class Simulation:
+    """Everything behind one synthetic recording (for tests and diagnostics).
+
+    Attributes
+    ----------
+    recording : Recording
+        What is written to disk (dropped frames removed).
+    subject : Subject
+    plan : MotionPlan
+    placement : CameraPlacement
+    time_s : ndarray, shape (n,), seconds
+        Timestamps of all nominal frames (dropped ones included).
+    keep : ndarray, shape (n,), bool
+        Delivered frames.
+    channels : ndarray, shape (n, N_CHANNELS)
+        Joint-space channels at ``time_s``.
+    body : BodyState
+        Noise-free skeleton in the world frame (floor z = 0), all nominal frames.
+    kinect_clean : ndarray, shape (n, 25, 3), metres
+        Noise-free joints in Kinect camera space.
+    sensor : SensorOutput or None
+        Artefacts (None for a clean recording).
+    """
+
+    recording: Recording
+    subject: Subject
+    plan: MotionPlan
+    placement: CameraPlacement
+    time_s: np.ndarray
+    keep: np.ndarray
+    channels: np.ndarray
+    body: BodyState
+    kinect_clean: np.ndarray
+    sensor: SensorOutput | None
+
+
+def recording_id(subject: str, motion: str, repetition: int) -> str:
+    """``syn_s03_squat_r2``."""
+    return f"syn_{subject}_{motion}_r{repetition}"
+
+
+def make_subject(
+    seed: int,
+    index: int,
+    n_subjects: int = 10,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+) -> tuple[Subject, CameraPlacement]:
+    """Subject ``index`` (1-based) and her session's sensor set-up."""
+    rng = rng_for(seed, Stream.SUBJECT, index)
+    subject = sample_subject(rng, index, subject_label(index, n_subjects), population)
+    return subject, sample_session(rng, subject.dims.stature, camera)
+
+
+def _check_motion(motion: str) -> int:
+    if motion not in MOTIONS:
+        raise ConfigError(f"unknown motion {motion!r}; known: {', '.join(MOTION_NAMES)}")
+    return MOTION_NAMES.index(motion)
+
+
+def plan_for(seed: int, subject: Subject, motion: str, repetition: int) -> MotionPlan:
+    """The keyframe plan of one repetition (cheap: no body, no sensor)."""
+    m = _check_motion(motion)
+    style_rng = rng_for(seed, Stream.MOTION_STYLE, subject.index, m)
+    rep_rng = rng_for(seed, Stream.REPETITION, subject.index, m, repetition)
+    script = MOTIONS[motion](subject, style_rng, rep_rng)
+    return plan_motion(script, subject, rep_rng)
+
+
+def simulate_recording(
+    seed: int,
+    subject_index: int,
+    motion: str,
+    repetition: int,
+    *,
+    n_subjects: int = 10,
+    clean: bool = False,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+    sensor_model: SensorModel | None = None,
+    made_subject: tuple[Subject, CameraPlacement] | None = None,
+) -> Simulation:
+    """Simulate one recording.
+
+    Parameters
+    ----------
+    seed : int
+        Corpus seed.
+    subject_index : int
+        1-based subject number.
+    motion : str
+        One of ``MOTION_NAMES``.
+    repetition : int
+        1-based repetition number.
+    n_subjects : int
+        Corpus size (only sets the width of the subject label).
+    clean : bool
+        No sensor artefacts: nominal 30 Hz timestamps, no drops, no noise, all tracked.
+    population, camera, sensor_model : optional
+        Model parameters (defaults: :class:`PopulationModel`, :class:`CameraModel`,
+        :class:`SensorModel`).
+    made_subject : (Subject, CameraPlacement), optional
+        The subject and session already made by :func:`make_subject` (saves redrawing them).
+
+    Returns
+    -------
+    Simulation
+    """
+    m = _check_motion(motion)
+    sensor_model = sensor_model or SensorModel()
+    subj, session = made_subject or make_subject(
+        seed, subject_index, n_subjects, population, camera
+    )
+    plan = plan_for(seed, subj, motion, repetition)
+    placement = repetition_placement(
+        rng_for(seed, Stream.PLACEMENT, subj.index, m, repetition), session, camera
+    )
+    sensor_rng = rng_for(seed, Stream.SENSOR, subj.index, m, repetition)
+    if clean:
+        t = nominal_times(plan.n_frames, sensor_model.frame_rate_hz)
+        keep = np.ones(plan.n_frames, dtype=bool)
+    else:
+        t, keep = sample_frame_times(plan.n_frames, sensor_rng, sensor_model)
+    channels = plan.channels(t)
+    body = balanced_skeleton(subj.dims, subj.stance, channels, plan.planted)
+    kinect = kinect_from_world(body.positions, placement)
+    if clean:
+        out = None
+        positions, states = kinect, np.full(kinect.shape[:2], TRACKED, dtype=np.int8)
+    else:
+        out = apply_sensor_model(
+            kinect, sensor_rng, sensor_model, torso_radius=0.4 * subj.dims.shoulder_spacing
+        )
+        out.time_s, out.keep = t, keep
+        positions, states = out.positions, out.states
+    rec = Recording(
+        recording_id=recording_id(subj.label, motion, repetition),
+        time_s=t[keep],
+        positions=positions[keep],
+        states=states[keep],
+        dataset=DATASET,
+        subject=subj.label,
+        motion=motion,
+        repetition=repetition,
+        source=SOURCE,
+        kinect_version=2,
+        extra={
+            "generator_version": GENERATOR_VERSION,
+            "seed": seed,
+            "clean": clean,
+            "stature_m": subj.dims.stature,
+            "camera": placement.to_dict(),
+            "n_frames_nominal": plan.n_frames,
+            "n_dropped": int((~keep).sum()),
+        },
+    )
+    return Simulation(rec, subj, plan, placement, t, keep, channels, body, kinect, out)
+
+
+def generate_recording(
+    seed: int, subject_index: int, motion: str, repetition: int, **kwargs
+) -> Recording:
+    """One synthetic recording (see :func:`simulate_recording` for the parameters)."""
+    return simulate_recording(seed, subject_index, motion, repetition, **kwargs).recording
+
+
+def _motions(motions: Sequence[str] | None) -> tuple[str, ...]:
+    chosen = tuple(motions) if motions else MOTION_NAMES
+    for m in chosen:
+        _check_motion(m)
+    return chosen
+
+
+def iter_corpus(
+    subjects: int = 10,
+    repetitions: int = 6,
+    seed: int = 0,
+    *,
+    motions: Sequence[str] | None = None,
+    clean: bool = False,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+    sensor_model: SensorModel | None = None,
+) -> Iterator[tuple[Subject, CameraPlacement, list[Recording]]]:
+    """Yield ``(subject, session, [Recording, ...])`` per subject, motions × repetitions in order."""
+    if subjects < 1 or repetitions < 1:
+        raise ConfigError("subjects and repetitions must be ≥ 1")
+    chosen = _motions(motions)
+    for s in range(1, subjects + 1):
+        subj = make_subject(seed, s, subjects, population, camera)
+        recs = [
+            simulate_recording(
+                seed, s, motion, r, n_subjects=subjects, clean=clean, population=population,
+                camera=camera, sensor_model=sensor_model, made_subject=subj,
+            ).recording
+            for motion in chosen
+            for r in range(1, repetitions + 1)
+        ]  # fmt: skip
+        yield subj[0], subj[1], recs
+
+
+def generate_corpus(
+    subjects: int = 10,
+    repetitions: int = 6,
+    seed: int = 0,
+    *,
+    motions: Sequence[str] | None = None,
+    clean: bool = False,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+    sensor_model: SensorModel | None = None,
+) -> list[Recording]:
+    """The synthetic corpus in memory: ``subjects × len(motions) × repetitions`` recordings.
+
+    Parameters
+    ----------
+    subjects, repetitions : int
+        Counts (≥ 1); subjects are ``s01…``, repetitions ``r1…``.
+    seed : int
+    motions : sequence of str, optional
+        Subset of ``MOTION_NAMES`` (default all ten).
+    clean : bool
+        Noise-free recordings (see :func:`simulate_recording`).
+    population, camera, sensor_model : optional
+        Model parameters.
+
+    Returns
+    -------
+    list of Recording
+        Ordered by subject, motion, repetition.
+    """
+    return [
+        rec
+        for _, _, recs in iter_corpus(
+            subjects, repetitions, seed, motions=motions, clean=clean, population=population,
+            camera=camera, sensor_model=sensor_model,
+        )
+        for rec in recs
+    ]  # fmt: skip
+
+
+def generator_parameters(
+    subjects: int,
+    repetitions: int,
+    seed: int,
+    motions: Sequence[str],
+    clean: bool,
+    population: PopulationModel,
+    camera: CameraModel,
+    sensor_model: SensorModel,
+) -> dict:
+    """Every parameter of a corpus, for ``generator.json``."""
+    return {
+        "generator": "pipeline.synth",
+        "version": GENERATOR_VERSION,
+        "note": "Synthetic Kinect v2 skeletons from a kinematic human body model with a sensor-artefact model; not recordings of real people.",
+        "dataset": DATASET,
+        "source": SOURCE,
+        "seed": seed,
+        "subjects": subjects,
+        "repetitions": repetitions,
+        "motions": list(motions),
+        "clean": clean,
+        "frame_rate_hz": sensor_model.frame_rate_hz,
+        "min_frames": keyframes.MIN_FRAMES,
+        "max_frames": keyframes.MAX_FRAMES,
+        "idle_s": list(keyframes.IDLE_S),
+        "late_prob": keyframes.LATE_PROB,
+        "late_s": list(keyframes.LATE_S),
+        "half_hearted_prob": motions_module.SLOPPY_PROB,
+        "half_hearted_scale": list(motions_module.SLOPPY_SCALE),
+        "target_gain": motions_module.TARGET_GAIN,
+        "population": population.to_dict(),
+        "camera": camera.to_dict(),
+        "sensor": sensor_model.to_dict(),
+        "body_model": {
+            "drillis_contini_fractions": anthropometry.DRILLIS_CONTINI,
+            "kinect_placement_fractions": anthropometry.KINECT_PLACEMENT,
+            "segment_mass_dempster": {k: list(v) for k, v in anthropometry.SEGMENT_MASS.items()},
+            "shrug_fraction": body_model.SHRUG_FRACTION,
+            "knee_min_flex_rad": float(body_model.KNEE_MIN_FLEX),
+            "sway_amplitude": keyframes.SWAY_AMPLITUDE,
+            "sway_frequency_hz": list(keyframes.SWAY_FREQUENCY_HZ),
+        },
+        "sensor_tables": {
+            "joint_noise_mm": sensor.JOINT_NOISE_MM,
+            "noise_clusters": {k: list(v) for k, v in sensor.NOISE_CLUSTERS.items()},
+        },
+    }
+
+
+def write_corpus(
+    out_dir: str | Path,
+    subjects: int = 10,
+    repetitions: int = 6,
+    seed: int = 0,
+    *,
+    motions: Sequence[str] | None = None,
+    clean: bool = False,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+    sensor_model: SensorModel | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """Generate the corpus and write it as canonical CSVs + ``manifest.csv`` + ``generator.json``.
+
+    Files are written atomically; ``syn_*.csv`` files of an earlier, larger corpus that
+    are not part of this one are removed so the folder matches its manifest.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+    subjects, repetitions, seed, motions, clean, population, camera, sensor_model
+        As :func:`generate_corpus`.
+    progress : callable, optional
+        Called with one line of text per subject.
+
+    Returns
+    -------
+    Path
+        The manifest.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    population, camera = population or PopulationModel(), camera or CameraModel()
+    sensor_model = sensor_model or SensorModel()
+    chosen = _motions(motions)
+    rows, subject_info = [], []
+    for subj, session, recs in iter_corpus(
+        subjects, repetitions, seed, motions=chosen, clean=clean, population=population,
+        camera=camera, sensor_model=sensor_model,
+    ):  # fmt: skip
+        for rec in recs:
+            rel = f"{rec.recording_id}.csv"
+            write_canonical_csv(rec, out / rel)
+            rows.append(manifest_row(rec, rel))
+        subject_info.append(subj.to_dict() | {"camera_session": session.to_dict()})
+        if progress:
+            frames = sum(r.n_frames for r in recs)
+            progress(
+                f"synth: {subj.label} ({subj.index}/{subjects}): {len(recs)} recordings, {frames} frames"
+            )
+    manifest = write_manifest(rows, out / "manifest.csv")
+    params = generator_parameters(
+        subjects, repetitions, seed, chosen, clean, population, camera, sensor_model
+    )
+    params["n_recordings"] = len(rows)
+    params["subjects_sampled"] = subject_info
+    write_json_atomic(out / "generator.json", params)
+    current = {r["path"] for r in rows}
+    for stale in sorted(out.glob("syn_*.csv")):
+        if stale.name not in current and RECORDING_ID_RE.match(stale.stem):
+            stale.unlink()
+    return manifest
+
+
+def models_from_settings(settings: SynthSettings) -> dict:
+    """Keyword arguments of :func:`generate_corpus` / :func:`write_corpus` from ``[synth]`` settings."""
+    return {
+        "motions": tuple(settings.motions) or None,
+        "clean": settings.clean,
+        "population": PopulationModel(
+            stature_min_m=settings.stature_min_m,
+            stature_max_m=settings.stature_max_m,
+            proportion_sd=settings.proportion_sd,
+        ),
+        "camera": CameraModel(
+            distance_min_m=settings.camera_distance_min_m,
+            distance_max_m=settings.camera_distance_max_m,
+            height_min_m=settings.camera_height_min_m,
+            height_max_m=settings.camera_height_max_m,
+            user_yaw_max_deg=settings.user_yaw_max_deg,
+        ),
+        "sensor_model": SensorModel(
+            noise_scale=settings.noise_scale,
+            noise_ar_coef=settings.noise_ar_coef,
+            drop_prob=settings.drop_prob,
+            burst_rate=settings.burst_rate,
+            occlusion_rate=settings.occlusion_rate,
+            spike_rate=settings.spike_rate,
+        ),
+    }
+
+
+def write_corpus_from_settings(
+    settings: SynthSettings,
+    out_dir: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """:func:`write_corpus` configured by ``[synth]`` (what ``make run`` uses when data/raw is empty).
+
+    Parameters
+    ----------
+    settings : SynthSettings
+    out_dir : str or Path, optional
+        Default ``settings.out_dir``.
+    progress : callable, optional
+
+    Returns
+    -------
+    Path
+        The manifest.
+    """
+    return write_corpus(
+        out_dir if out_dir is not None else settings.out_dir,
+        settings.subjects,
+        settings.repetitions,
+        settings.seed,
+        progress=progress,
+        **models_from_settings(settings),
+    )
