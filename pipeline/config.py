@@ -253,12 +253,13 @@ class TensorSettings:
 class TrainingSettings:
     """The 1D-CNN (paper Table V) and the evaluation protocol."""
 
-    epochs: int = 150
+    epochs: int = 80
     batch_size: int = 121
-    learning_rate: float = 1e-4
+    #: 1e-3 in the fast default profile; the paper (``--profile paper``) uses 1e-4.
+    learning_rate: float = 1e-3
     optimizer: str = "adam"
     #: Early stopping patience in epochs (0 = off: train all epochs, keep the best checkpoint).
-    patience: int = 25
+    patience: int = 20
     dropout: float = 0.2
     kernel_size: int = 3
     pool_size: int = 3

@@ -16,7 +16,9 @@ def test_default_file_matches_paper_parameters() -> None:
     assert s.preprocess.sample_rate_hz == 30.0
     assert (s.preprocess.savgol_order, s.preprocess.savgol_window) == (5, 13)
     assert s.tensors.pad_length == 120
-    assert s.training.batch_size == 121 and s.training.learning_rate == 1e-4
+    assert s.training.batch_size == 121
+    paper = load_settings(profile="paper")
+    assert paper.training.learning_rate == 1e-4 and paper.training.epochs == 1000
 
 
 def test_override_and_profile() -> None:

@@ -20,6 +20,7 @@ def test_make_classifier_uses_the_settings() -> None:
     s = Settings()
     s.training.kernel_size, s.training.optimizer, s.tensors.pad_mode = 5, "nadam", "centre"
     s.hmm.n_states, s.mlp.features = 7, "flat"
+    s.training.learning_rate = 1e-4
     cnn = make_classifier("cnn", s, seed=3)
     assert isinstance(cnn, CNNClassifier)
     assert (cnn.kernel_size, cnn.optimizer, cnn.seed, cnn.batch_size, cnn.learning_rate) == (
