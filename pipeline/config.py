@@ -188,7 +188,7 @@ class PreprocessSettings:
     v1_pelvis_up: str = "SpineShoulder"
     wrist_yaw: bool = False
     #: Recordings per Prefect task (keeps per-task overhead small).
-    batch_size: int = 64
+    batch_size: int = 128
 
     def validate(self) -> None:
         if self.sample_rate_hz <= 0:
@@ -362,7 +362,7 @@ class BalanceSettings:
     #: Support-phase runs shorter than this many frames are merged away (1 = off, the
     #: paper); only unconfirmed hip-roll single support and short double-support gaps
     #: between same-foot single support are changed (pipeline.robot.support.debounce_phases).
-    min_phase_frames: int = 1
+    min_phase_frames: int = 5
     #: Passes of Algorithm 1 + 2 with the CoM recomputed by FK between them (paper: i = 0..2).
     iterations: int = 3
     #: Newton steps per level (ankles, then hips) of the final full-FK CoM correction.

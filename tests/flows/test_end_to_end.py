@@ -97,3 +97,60 @@ def test_report_loads_in_headless_browser(e2e):
     result = check_report_in_browser(e2e["result"]["report"]["index_html"])
     assert result["loaded"] and result["images_total"] > 0
     assert result["images_loaded"] == result["images_total"]
+
+
+def test_balanced_single_support_motions_and_joint_limits(e2e):
+    """Issue 5: raw single-support motions leave the polygon somewhere, balanced ones never
+    do unless flagged; balanced angles stay inside the joint limits."""
+    from pipeline.joints import NAO_V5_LIMITS
+
+    processed = Path(e2e["settings"].paths.processed_dir) / "synthetic"
+    frames = pd.read_parquet(processed / "balance_frames.parquet")
+    motions = pd.read_parquet(processed / "balance_recordings.parquet").set_index("recording_id")["motion"]
+    frames["motion"] = frames["recording_id"].map(motions)
+    for motion in ("left_leg_side", "right_leg_side", "left_knee_raise"):
+        g = frames[frames["motion"] == motion]
+        assert (g["margin_before"] < 0).any(), motion
+        ok = g["feasible"].astype(bool)
+        assert (g.loc[ok, "margin_after"] >= 0).all(), motion
+    balanced = pd.read_parquet(processed / "balanced.parquet")
+    for joint, (lo, hi) in NAO_V5_LIMITS.items():
+        values = balanced[joint].to_numpy()
+        assert (values >= lo - 1e-6).all() and (values <= hi + 1e-6).all(), joint
+    assert (balanced["LHipYawPitch"] == balanced["RHipYawPitch"]).all()
+
+
+def test_predict_on_a_canonical_csv(e2e, capsys):
+    from pipeline.cli import main
+
+    settings = e2e["settings"]
+    raw = Path(settings.synth.out_dir)
+    manifest = pd.read_csv(raw / "manifest.csv")
+    row = manifest[manifest["motion"] == "squat"].iloc[0]
+    model = Path(settings.paths.models_dir) / "synthetic" / "cnn"
+    assert main(["predict", str(raw / row["path"]), "--model", str(model), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["predicted"] in set(manifest["motion"])
+    assert sum(out["probabilities"].values()) == pytest.approx(1.0, abs=1e-5)
+    assert out["n_frames"] > 30
+
+
+def test_predict_on_a_kinder_gator_file(e2e, capsys, kinder_gator_dir):
+    from pipeline.cli import main
+
+    file = sorted((kinder_gator_dir / "Adults").glob("*Bow*.csv"))[0]
+    model = Path(e2e["settings"].paths.models_dir) / "synthetic" / "cnn"
+    assert main(["predict", str(file), "--model", str(model)]) == 0
+    text = capsys.readouterr().out
+    assert file.name in text and "p = " in text
+
+
+def test_predict_bad_file_is_one_line_error(e2e, tmp_path, capsys):
+    from pipeline.cli import main
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,foo\n1,2\n")
+    model = Path(e2e["settings"].paths.models_dir) / "synthetic" / "cnn"
+    assert main(["predict", str(bad), "--model", str(model)]) == 2
+    err = capsys.readouterr().err
+    assert "error" in err and "Traceback" not in err

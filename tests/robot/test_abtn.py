@@ -242,7 +242,7 @@ def test_phase_debounce_reduces_flicker_from_noisy_hip_rolls() -> None:
     def switches(report: pd.DataFrame) -> int:
         return int((report["support"] != report["support"].shift()).iloc[1:].sum())
 
-    _, paper = balance_trajectory(raw)
+    _, paper = balance_trajectory(raw, BalanceSettings(min_phase_frames=1))
     _, calm = balance_trajectory(raw, BalanceSettings(min_phase_frames=5))
     assert switches(calm) < switches(paper)
     assert (calm["margin_after"] >= 0).all() and calm["feasible"].all()
