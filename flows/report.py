@@ -17,6 +17,28 @@ from flows.library import library_dir_for
 from pipeline.config import Settings
 
 
+def combine_ledgers(processed_root: Path, out_dir: Path) -> Path:
+    """Concatenate every dataset's ledger (``<processed>/<dataset>/recordings.parquet``)
+    into ``out_dir/recordings.parquet`` so the report's dataset summary covers them all.
+
+    Returns ``out_dir`` (the folder the report reads the ledger from).
+    """
+    import pandas as pd
+
+    from pipeline.atomic import write_with_atomic
+    from pipeline.ingest.ledger import read_ledger
+
+    ledgers = sorted(processed_root.glob("*/recordings.parquet"))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / "recordings.parquet"
+    if not ledgers:
+        target.unlink(missing_ok=True)
+        return out_dir
+    combined = pd.concat([read_ledger(p) for p in ledgers], ignore_index=True)
+    write_with_atomic(target, lambda tmp: combined.to_parquet(tmp, index=False), suffix=".parquet")
+    return out_dir
+
+
 @task(name="publish-artifacts")
 def publish_artifacts(reports_dir: str, processed_dir: str, library_dir: str) -> int:
     """Publish the report's tables as Prefect artifacts; returns how many."""
@@ -47,10 +69,9 @@ def build_report_task(reports_dir: str, processed_dir: str, library_dir: str) ->
 
 @flow(name="report", log_prints=False, validate_parameters=False)
 def report_flow(settings: Settings, primary_dataset: str = "synthetic") -> dict[str, Any]:
-    """Build the report for ``primary_dataset`` (its ledger and library), with every
-    dataset's metrics found in ``reports/metrics``."""
+    """Build the report: every dataset's ledger and metrics, ``primary_dataset``'s library."""
     reports_dir = settings.paths.reports_dir
-    processed = str(Path(settings.paths.processed_dir) / primary_dataset)
+    processed = str(combine_ledgers(Path(settings.paths.processed_dir), Path(reports_dir) / "inputs"))
     library = str(library_dir_for(settings, primary_dataset))
     paths = build_report_task(reports_dir, processed, library)
     n = publish_artifacts(reports_dir, processed, library)
