@@ -30,6 +30,7 @@ from typing import Any  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
+from benchmarks.anchor import with_anchor  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.config import PreprocessSettings  # noqa: E402
 from pipeline.joints import JOINT_INDEX  # noqa: E402
@@ -212,6 +213,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
     result = run(args.synthetic, args.limit, args.repeats)
+    with_anchor(result, {k: v for k, v in result["frames_per_s"].items()})
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
     out = write_json_atomic(RESULTS_DIR / f"preprocess-{stamp}.json", result)
     print(json.dumps(result, indent=2))

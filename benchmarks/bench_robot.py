@@ -39,6 +39,7 @@ from typing import Any  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from benchmarks.anchor import with_anchor  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
@@ -189,6 +190,7 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0) -> d
             **stability_summary(report),
         }  # fmt: skip
     res["target_abtn_frames_per_s"] = TARGET_ABTN_FRAMES_PER_S
+    with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
     res["path"] = str(write_json_atomic(RESULTS_DIR / f"robot-{stamp}.json", res))
     return res

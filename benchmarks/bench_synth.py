@@ -27,6 +27,7 @@ from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from benchmarks.anchor import with_anchor  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.synth import GENERATOR_VERSION, MOTION_NAMES, generate_corpus, write_corpus  # noqa: E402
 
@@ -107,6 +108,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--no-write", action="store_true", help="time generation only")
     args = parser.parse_args(argv)
     result = run(args.recordings, args.repeats, not args.no_write)
+    rates = {k: v for k, v in result.items() if k.endswith("_per_s") and isinstance(v, int | float)}
+    with_anchor(result, rates)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
     out = write_json_atomic(RESULTS_DIR / f"synth-{stamp}.json", result)
     print(json.dumps(result, indent=2))
