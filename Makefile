@@ -11,14 +11,19 @@ TORCH_PIN ?= torch==2.13.0
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
 
+# -qq: only errors (this machine's pip configuration warns about absent local indexes).
+PIP_INSTALL := $(PIP) install -qq --disable-pip-version-check
+
 $(VENV)/.installed-run: pyproject.toml | $(VENV)/bin/python
-	$(PIP) install -q --disable-pip-version-check $(TORCH_PIN)
-	$(PIP) install -q --disable-pip-version-check -e .
+	@echo "installing into $(VENV) (torch 2.13.0 CPU first, then the project)"
+	$(PIP_INSTALL) $(TORCH_PIN)
+	$(PIP_INSTALL) -e .
 	touch $@
 
 $(VENV)/.installed-dev: pyproject.toml | $(VENV)/bin/python
-	$(PIP) install -q --disable-pip-version-check $(TORCH_PIN)
-	$(PIP) install -q --disable-pip-version-check -e '.[dev,dask]'
+	@echo "installing into $(VENV) (torch 2.13.0 CPU first, then the project with the dev extra)"
+	$(PIP_INSTALL) $(TORCH_PIN)
+	$(PIP_INSTALL) -e '.[dev,dask]'
 	touch $@ $(VENV)/.installed-run
 
 run: $(VENV)/.installed-run
