@@ -58,6 +58,10 @@ def configure_environment(home: str | Path | None = None) -> Path:
     os.environ.setdefault("PREFECT_HOME", str(Path(".prefect").resolve()))
     for key, value in PREFECT_ENV_DEFAULTS.items():
         os.environ.setdefault(key, value)
+    if not os.environ.get("PREFECT_API_URL"):
+        # the local server stops with the command: nothing should try to ship logs to it
+        # afterwards ("Error logging to API"); a real server keeps Prefect's default
+        os.environ.setdefault("PREFECT_LOGGING_TO_API_ENABLED", "false")
     prefect_home = Path(os.environ["PREFECT_HOME"])
     prefect_home.mkdir(parents=True, exist_ok=True)
     return prefect_home
@@ -149,8 +153,17 @@ def unexpected_server_errors(log_text: str) -> list[str]:
 
 
 def _quiet_prefect_loggers() -> None:
-    for name in ("prefect", "prefect.task_runs", "prefect.flow_runs", "prefect.server"):
+    """Prefect's own run loggers stay quiet.
+
+    A failing task or flow re-raises its exception to the caller, where the CLI prints
+    a user error (:class:`~pipeline.errors.PipelineError`) as one line and lets any
+    other exception (a bug) surface with its traceback; Prefect logging the same
+    exception with its traceback first would print it twice.
+    """
+    for name in ("prefect", "prefect.server"):
         logging.getLogger(name).setLevel(logging.WARNING)
+    for name in ("prefect.task_runs", "prefect.flow_runs", "prefect.task_engine", "prefect.flow_engine"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 @contextmanager
