@@ -253,13 +253,13 @@ class TensorSettings:
 class TrainingSettings:
     """The 1D-CNN (paper Table V) and the evaluation protocol."""
 
-    epochs: int = 80
+    epochs: int = 60
     batch_size: int = 121
     #: 1e-3 in the fast default profile; the paper (``--profile paper``) uses 1e-4.
     learning_rate: float = 1e-3
     optimizer: str = "adam"
     #: Early stopping patience in epochs (0 = off: train all epochs, keep the best checkpoint).
-    patience: int = 20
+    patience: int = 15
     dropout: float = 0.2
     kernel_size: int = 3
     pool_size: int = 3
