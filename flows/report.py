@@ -34,7 +34,11 @@ def combine_ledgers(processed_root: Path, out_dir: Path) -> Path:
     if not ledgers:
         target.unlink(missing_ok=True)
         return out_dir
-    combined = pd.concat([read_ledger(p) for p in ledgers], ignore_index=True)
+    # name each ledger's rows after its processed dataset (``kg10``, not the adapter's
+    # ``kinder-gator``) so the dataset summary lines up with the metric tables
+    combined = pd.concat(
+        [read_ledger(p).assign(dataset=p.parent.name) for p in ledgers], ignore_index=True
+    )
     write_with_atomic(target, lambda tmp: combined.to_parquet(tmp, index=False), suffix=".parquet")
     return out_dir
 
