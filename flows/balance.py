@@ -40,20 +40,17 @@ def balance_recordings(frames: pd.DataFrame, settings: Settings) -> tuple[pd.Dat
     """
     from pipeline.robot import balance_trajectory, stability_summary
 
-    balanced_parts, report_parts, rows = [], [], []
-    for rid, rec_frames in frames.groupby("recording_id", sort=True):
-        rec_frames = rec_frames.sort_values("frame")
-        balanced, report = balance_trajectory(rec_frames.reset_index(drop=True), settings.balance)
-        report.insert(0, "recording_id", rid)
-        balanced_parts.append(balanced)
-        report_parts.append(report)
-        summary = stability_summary(report)
-        rows.append({"recording_id": rid, "motion": rec_frames["motion"].iloc[0], "n_frames": len(rec_frames), **summary})
-    return (
-        pd.concat(balanced_parts, ignore_index=True),
-        pd.concat(report_parts, ignore_index=True),
-        pd.DataFrame(rows),
-    )
+    # one vectorised call: balance_trajectory groups by recording_id (holds and phase
+    # debouncing never cross recordings)
+    frames = frames.sort_values(["recording_id", "frame"]).reset_index(drop=True)
+    balanced, report = balance_trajectory(frames, settings.balance)
+    report.insert(0, "recording_id", frames["recording_id"].to_numpy())
+    motions = frames.groupby("recording_id", sort=True)["motion"].first()
+    rows = [
+        {"recording_id": rid, "motion": motions[rid], "n_frames": len(g), **stability_summary(g)}
+        for rid, g in report.groupby("recording_id", sort=True)
+    ]
+    return balanced, report, pd.DataFrame(rows)
 
 
 @task(name="balance-motion")
