@@ -68,9 +68,12 @@ def library_candidates(predictions: pd.DataFrame, ledger: pd.DataFrame) -> pd.Da
     cnn = predictions[predictions["method"] == "cnn"].copy()
     if cnn.empty:
         raise DataContractError("no CNN predictions found: run the train flow first")
-    true_proba = np.array(
-        [row[f"proba_{row['true']}"] for _, row in cnn.iterrows()], dtype=np.float64
-    )
+    classes = [c.removeprefix("proba_") for c in cnn.columns if c.startswith("proba_")]
+    proba = cnn[[f"proba_{c}" for c in classes]].to_numpy(dtype=np.float64)
+    column = pd.Index(classes).get_indexer(cnn["true"].astype(str))
+    if (column < 0).any():
+        raise DataContractError("predictions.csv has a true class without a proba_<class> column")
+    true_proba = proba[np.arange(len(cnn)), column]
     subjects = ledger.set_index("recording_id")["subject"].astype(str)
     return pd.DataFrame({
         "recording_id": cnn["recording_id"].astype(str).to_numpy(),
