@@ -98,5 +98,35 @@ NAO_V5_LIMITS: dict[str, tuple[float, float]] = {
 
 assert set(NAO_V5_LIMITS) == set(NAO_JOINTS)
 
+#: NAO V5 joint velocity limits, rad/s (the ``velocity`` attribute of the V5 URDF
+#: ``reference/nao_v50.urdf``, from Aldebaran's "H25 joints" motor tables). Every exported
+#: trajectory stays under these (issue 10; ``pipeline.library`` retiming).
+NAO_V5_VELOCITY_LIMITS: dict[str, float] = {
+    "HeadYaw": 8.26797, "HeadPitch": 7.19407,
+    "LShoulderPitch": 8.26797, "LShoulderRoll": 7.19407, "LElbowYaw": 8.26797,
+    "LElbowRoll": 7.19407, "LWristYaw": 24.6229,
+    "RShoulderPitch": 8.26797, "RShoulderRoll": 7.19407, "RElbowYaw": 8.26797,
+    "RElbowRoll": 7.19407, "RWristYaw": 24.6229,
+    "LHipYawPitch": 4.16174, "LHipRoll": 4.16174, "LHipPitch": 6.40239,
+    "LKneePitch": 6.40239, "LAnklePitch": 6.40239, "LAnkleRoll": 4.16174,
+    "RHipYawPitch": 4.16174, "RHipRoll": 4.16174, "RHipPitch": 6.40239,
+    "RKneePitch": 6.40239, "RAnklePitch": 6.40239, "RAnkleRoll": 4.16174,
+}  # fmt: skip
+
+#: NAO V5 joint torque limits, N·m (the ``effort`` attribute of the V5 URDF).
+NAO_V5_EFFORT_LIMITS: dict[str, float] = {
+    "HeadYaw": 1.547, "HeadPitch": 1.532,
+    "LShoulderPitch": 1.329, "LShoulderRoll": 1.7835, "LElbowYaw": 1.547,
+    "LElbowRoll": 1.532, "LWristYaw": 0.4075,
+    "RShoulderPitch": 1.329, "RShoulderRoll": 1.783, "RElbowYaw": 1.547,
+    "RElbowRoll": 1.532, "RWristYaw": 0.4075,
+    "LHipYawPitch": 3.348, "LHipRoll": 3.348, "LHipPitch": 3.023,
+    "LKneePitch": 3.023, "LAnklePitch": 3.023, "LAnkleRoll": 3.348,
+    "RHipYawPitch": 3.348, "RHipRoll": 3.348, "RHipPitch": 3.0226,
+    "RKneePitch": 3.0226, "RAnklePitch": 3.0226, "RAnkleRoll": 3.348,
+}  # fmt: skip
+
+assert set(NAO_V5_VELOCITY_LIMITS) == set(NAO_JOINTS) == set(NAO_V5_EFFORT_LIMITS)
+
 #: Degrees → radians helper for readability in tables.
 DEG = math.pi / 180.0
