@@ -121,7 +121,7 @@ def test_balanced_single_support_motions_and_joint_limits(e2e):
 
 
 def test_predict_on_a_canonical_csv(e2e, capsys):
-    from pipeline.cli import main
+    from flows.cli import main
 
     settings = e2e["settings"]
     raw = Path(settings.synth.out_dir)
@@ -136,7 +136,7 @@ def test_predict_on_a_canonical_csv(e2e, capsys):
 
 
 def test_predict_on_a_kinder_gator_file(e2e, capsys, kinder_gator_dir):
-    from pipeline.cli import main
+    from flows.cli import main
 
     file = sorted((kinder_gator_dir / "Adults").glob("*Bow*.csv"))[0]
     model = Path(e2e["settings"].paths.models_dir) / "synthetic" / "cnn"
@@ -146,7 +146,7 @@ def test_predict_on_a_kinder_gator_file(e2e, capsys, kinder_gator_dir):
 
 
 def test_predict_bad_file_is_one_line_error(e2e, tmp_path, capsys):
-    from pipeline.cli import main
+    from flows.cli import main
 
     bad = tmp_path / "bad.csv"
     bad.write_text("time_s,foo\n1,2\n")

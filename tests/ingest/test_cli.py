@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from pipeline.cli import main
+from flows.cli import main
 from pipeline.ingest.canonical import manifest_row, write_canonical_csv, write_manifest
 from pipeline.ingest.ledger import read_ledger
 from tests.ingest.skeletons import standing_recording, with_partial_tracking

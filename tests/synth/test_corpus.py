@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pipeline.cli import main
+from flows.cli import main
 from pipeline.config import ConfigError, SynthSettings, load_settings
 from pipeline.ingest.canonical import MANIFEST_COLUMNS
 from pipeline.joints import TRACKED

@@ -1,6 +1,6 @@
 """The ``kinect-nao`` command line.
 
-Each subcommand lives in its own module under ``pipeline.commands`` with two
+Each subcommand lives in its own module under ``flows.commands`` with two
 functions: ``add_arguments(parser)`` and ``run(args) -> int``. User mistakes
 (:class:`~pipeline.errors.PipelineError`) exit non-zero with one line, never a
 traceback.
@@ -16,15 +16,15 @@ from pipeline.errors import PipelineError
 
 #: subcommand → (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "synth": ("pipeline.commands.synth", "generate the synthetic Kinect v2 corpus"),
-    "ingest": ("pipeline.commands.ingest", "read + validate raw recordings into the ledger"),
-    "preprocess": ("pipeline.commands.preprocess", "spline, map, smooth → Parquet + tensors"),
-    "train": ("pipeline.commands.train", "train and evaluate CNN, HMM and MLP"),
-    "predict": ("pipeline.commands.predict", "predict the motion of one raw recording"),
-    "balance": ("pipeline.commands.balance", "run ABTN on processed angles"),
-    "library": ("pipeline.commands.library", "build the motion library and its exports"),
-    "report": ("pipeline.commands.report", "write the comparison report"),
-    "run": ("pipeline.commands.run", "the end-to-end flow (what `make run` runs)"),
+    "synth": ("flows.commands.synth", "generate the synthetic Kinect v2 corpus"),
+    "ingest": ("flows.commands.ingest", "read + validate raw recordings into the ledger"),
+    "preprocess": ("flows.commands.preprocess", "spline, map, smooth → Parquet + tensors"),
+    "train": ("flows.commands.train", "train and evaluate CNN, HMM and MLP"),
+    "predict": ("flows.commands.predict", "predict the motion of one raw recording"),
+    "balance": ("flows.commands.balance", "run ABTN on processed angles"),
+    "library": ("flows.commands.library", "build the motion library and its exports"),
+    "report": ("flows.commands.report", "write the comparison report"),
+    "run": ("flows.commands.run", "the end-to-end flow (what `make run` runs)"),
 }
 
 

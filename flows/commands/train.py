@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pipeline.commands._common import add_dataset_argument, run_flow, settings_from, torch_threads
+from flows.commands._common import add_dataset_argument, run_flow, settings_from, torch_threads
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

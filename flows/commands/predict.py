@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.commands._common import SOURCES, settings_from
+from flows.commands._common import SOURCES, settings_from
 from pipeline.errors import PipelineError
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pipeline.commands._common import add_data_arguments, run_flow, settings_from
+from flows.commands._common import add_data_arguments, run_flow, settings_from
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from pipeline.commands._common import add_data_arguments, run_flow, settings_from, torch_threads
+from flows.commands._common import add_data_arguments, run_flow, settings_from, torch_threads
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
