@@ -11,6 +11,8 @@ from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
+from pydantic import BaseModel
+
 from pipeline.config import Settings
 
 T = TypeVar("T")
@@ -70,9 +72,11 @@ def dataset_name_for(source: str, raw_dir: str | Path, label_set: str | None) ->
 
 
 def stable_hash(*parts: Any) -> str:
-    """SHA-256 (hex, 16 chars) of JSON-serialisable parts (dataclasses allowed)."""
+    """SHA-256 (hex, 16 chars) of JSON-serialisable parts (dataclasses and settings models allowed)."""
 
     def default(obj: Any) -> Any:
+        if isinstance(obj, BaseModel):
+            return obj.model_dump(mode="json")
         if is_dataclass(obj):
             return asdict(obj)
         if isinstance(obj, Path):

@@ -8,10 +8,11 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from pipeline.config import Settings, load_settings
+from pipeline.options import SourceFormat, options_of
 
 T = TypeVar("T")
 
-SOURCES = ("canonical", "kinder-gator", "utkinect", "irds")
+SOURCES = options_of(SourceFormat)
 
 
 def add_data_arguments(parser: argparse.ArgumentParser) -> None:

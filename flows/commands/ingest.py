@@ -66,7 +66,6 @@ def run(args: argparse.Namespace) -> int:
         settings.ingest.source = args.source
     if args.label_set is not None:
         settings.ingest.label_set = args.label_set
-    settings.ingest.validate()
     source = settings.ingest.source
     raw_dir = Path(args.raw or settings.paths.raw_dir)
     out_dir = Path(args.out or settings.paths.processed_dir)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 
 from pipeline.config import load_settings
@@ -48,8 +47,9 @@ def run(args: argparse.Namespace) -> int:
         if args.motions
         else None,
     }
-    settings = dataclasses.replace(settings, **{k: v for k, v in changes.items() if v is not None})
-    settings.validate()
+    for key, value in changes.items():
+        if value is not None:
+            setattr(settings, key, value)  # validated on assignment (ConfigError naming the key)
     n_motions = len(settings.motions) or 10
     print(
         f"synth: {settings.subjects} subjects × {n_motions} motions × {settings.repetitions} repetitions "

@@ -13,7 +13,6 @@ Every raw file ends in exactly one ledger row (processed or quarantined).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,9 +34,10 @@ from pipeline.ingest.ledger import (
 )
 from pipeline.ingest.rawfile import read_raw_text
 from pipeline.ingest.validate import validate_recording
+from pipeline.options import SourceFormat, options_of
 from pipeline.recording import Recording, sha256_file
 
-SOURCES: tuple[str, ...] = ("canonical", "kinder-gator", "utkinect", "irds")
+SOURCES: tuple[str, ...] = options_of(SourceFormat)
 MANIFEST_NAME = "manifest.csv"
 
 #: Progress callback: (items done, items in all).
@@ -114,7 +114,9 @@ def _row_from_item(item: RawItem, code: str, reason: str) -> dict[str, Any]:
     )
 
 
-def _discover_canonical(raw_dir: Path) -> tuple[list[RawItem], list[dict[str, Any]]]:
+def _discover_canonical(
+    raw_dir: Path, settings: IngestSettings
+) -> tuple[list[RawItem], list[dict[str, Any]]]:
     manifests = sorted(raw_dir.rglob(MANIFEST_NAME))
     if not manifests:
         raise InputFileError(raw_dir, f"no {MANIFEST_NAME} in this folder or below", "no_manifest")
@@ -149,6 +151,7 @@ def _discover_canonical(raw_dir: Path) -> tuple[list[RawItem], list[dict[str, An
                 "kinect_version": 2,
                 "manifest": str(manifest),
                 "manifest_row": number,
+                "sensor": rec.get("sensor", ""),
             }
             item = RawItem(rid, "canonical", str(path), meta)
             where = f"{manifest.name} row {number}"
@@ -162,6 +165,14 @@ def _discover_canonical(raw_dir: Path) -> tuple[list[RawItem], list[dict[str, An
                 )
                 continue
             first_seen[rid] = f"{manifest} row {number}"
+            problem = canonical.manifest_row_problem(
+                rec, raw_dir, where,
+                allow_outside_raw=bool(getattr(settings, "allow_outside_raw", False)),
+                classes=tuple(getattr(settings, "classes", ()) or ()),
+            )  # fmt: skip
+            if problem is not None:
+                rows.append(_row_from_item(item, *problem))
+                continue
             if not path.exists():
                 rows.append(
                     _row_from_item(
@@ -321,9 +332,9 @@ def discover(
         raise PipelineError(f"raw folder not found: {raw_dir}")
     chosen = _resolve_label_set(source, label_set, settings)
     if source == "canonical":
-        return _discover_canonical(raw_dir)
+        return _discover_canonical(raw_dir, settings)
     if source == "utkinect":
-        return _discover_utkinect(raw_dir, settings)
+        return _confine(_discover_utkinect(raw_dir, settings), raw_dir, settings)
     if source == "kinder-gator":
         files = kinder_gator.kinder_gator_files(raw_dir)
         found = _discover_named_files(
@@ -338,7 +349,28 @@ def discover(
     if not files:
         kind = "*.csv" if source == "kinder-gator" else "*.txt"
         raise PipelineError(f"no {source} files ({kind}) under {raw_dir}")
-    return found
+    return _confine(found, raw_dir, settings)
+
+
+def _confine(
+    found: tuple[list[RawItem], list[dict[str, Any]]], raw_dir: Path, settings: IngestSettings
+) -> tuple[list[RawItem], list[dict[str, Any]]]:
+    """Quarantine items whose file (links resolved) lies outside ``raw_dir`` (``path_outside_raw``)."""
+    items, rows = found
+    if getattr(settings, "allow_outside_raw", False):
+        return found
+    kept: list[RawItem] = []
+    for item in items:
+        outside = canonical.outside_root(item.path, raw_dir)
+        if outside is None:
+            kept.append(item)
+            continue
+        reason = (
+            f"{item.path} resolves to {outside}, outside the raw folder {raw_dir} "
+            "(pass --allow-outside-raw to read it anyway)"
+        )
+        rows.append(_row_from_item(item, "path_outside_raw", reason))
+    return kept, rows
 
 
 # --------------------------------------------------------------------------- loading
@@ -363,6 +395,7 @@ def read_item(item: RawItem, settings: IngestSettings) -> Recording:
             repetition=int(meta.get("repetition", 0)),
             source=str(meta.get("origin", "canonical")),
             max_file_mb=settings.max_file_mb,
+            sensor=str(meta.get("sensor", "") or ""),
         )
     elif item.source == "kinder-gator":
         raw = read_raw_text(item.path, settings.max_file_mb)
@@ -392,7 +425,7 @@ def read_item(item: RawItem, settings: IngestSettings) -> Recording:
 
 def _settings_for(item: RawItem, settings: IngestSettings) -> IngestSettings:
     if item.source == "utkinect":
-        return dataclasses.replace(settings, min_frames=settings.utkinect_min_frames)
+        return settings.model_copy(update={"min_frames": settings.utkinect_min_frames})
     return settings
 
 
@@ -583,7 +616,7 @@ def read_recording_file(
         rec = utkinect.recording_from_segment(
             joints, path, path.stem.removeprefix("joints_"), "", -np.inf, np.inf
         )
-        settings = dataclasses.replace(settings, min_frames=settings.utkinect_min_frames)
+        settings = settings.model_copy(update={"min_frames": settings.utkinect_min_frames})
     return validate_recording(rec, settings) if validate else rec
 
 

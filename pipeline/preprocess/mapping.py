@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.options import HipYawPitchMode, options_of
 from pipeline.preprocess.frames import LinkVector, link_vectors, pelvis_frame_joints
 from pipeline.preprocess.frames import is_mirrored as is_mirrored  # re-export (mapping.md §1.5)
 from pipeline.preprocess.holds import hold_previous
@@ -51,7 +52,7 @@ CIRCULAR_JOINTS: tuple[str, ...] = (
     "LAnkleRoll", "RAnkleRoll",
 )  # fmt: skip
 
-HIP_YAW_PITCH_MODES = ("zero", "estimate")
+HIP_YAW_PITCH_MODES = options_of(HipYawPitchMode)
 ANKLE_MODES = ("flat", "foot")
 
 

@@ -16,7 +16,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import savgol_filter
 
-SHORT_RULES = ("shrink", "skip")
+from pipeline.options import ShortRule, options_of
+
+SHORT_RULES = options_of(ShortRule)
 
 
 def _check(window: int, order: int, short_rule: str) -> None:

@@ -28,12 +28,14 @@ import numpy as np
 import torch
 from torch import nn
 
+from pipeline.config import TrainingSettings
 from pipeline.errors import ConfigError, DataContractError
 from pipeline.recognition.base import MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor
 from pipeline.recognition.training import (
     EpochCallback,
     EpochProgress,
+    Recipe,
     predict_logits,
     resolve_device,
     seed_everything,
@@ -48,6 +50,10 @@ def min_input_length(kernel_size: int = 3, pool_size: int = 3) -> int:
     """Shortest input (frames) the network accepts: every layer keeps ≥ 1 frame."""
     # conv, conv → L - 2(k-1); pool → floor(. / p); conv, conv → . - 2(k-1) ≥ 1
     return pool_size * (2 * (kernel_size - 1) + 1) + 2 * (kernel_size - 1)
+
+
+#: The estimator defaults are the ``[training]`` defaults (one source: pipeline.config).
+_DEFAULTS = TrainingSettings()
 
 
 class MotionCNN(nn.Module):
@@ -143,6 +149,9 @@ def layer_output_shapes(model: MotionCNN, n_frames: int = 120) -> list[tuple[str
 class CNNClassifier(MotionClassifier):
     """The 1D-CNN recogniser with the paper's training setup.
 
+    The defaults are ``pipeline.config.TrainingSettings``'s (``[training]`` in
+    pipeline.toml); the paper's values are noted per parameter.
+
     Parameters
     ----------
     epochs : int
@@ -184,15 +193,15 @@ class CNNClassifier(MotionClassifier):
 
     def __init__(
         self,
-        epochs: int = 150,
-        batch_size: int = 121,
-        learning_rate: float = 1e-4,
-        optimizer: str = "adam",
-        patience: int = 25,
-        dropout: float = 0.2,
-        kernel_size: int = 3,
-        pool_size: int = 3,
-        device: str = "auto",
+        epochs: int = _DEFAULTS.epochs,
+        batch_size: int = _DEFAULTS.batch_size,
+        learning_rate: float = _DEFAULTS.learning_rate,
+        optimizer: str = _DEFAULTS.optimizer,
+        patience: int = _DEFAULTS.patience,
+        dropout: float = _DEFAULTS.dropout,
+        kernel_size: int = _DEFAULTS.kernel_size,
+        pool_size: int = _DEFAULTS.pool_size,
+        device: str = _DEFAULTS.device,
         seed: int = 0,
         progress: Callable[[str], None] | None = None,
         log_every: int = 0,
@@ -259,11 +268,9 @@ class CNNClassifier(MotionClassifier):
             y,
             Xv,
             y_val,
-            epochs=self.epochs,
-            batch_size=self.batch_size,
-            learning_rate=self.learning_rate,
-            optimizer=self.optimizer,
-            patience=self.patience,
+            recipe=Recipe(
+                self.epochs, self.batch_size, self.learning_rate, self.optimizer, self.patience
+            ),
             device=self.device,
             seed=self.seed,
             callbacks=callbacks,

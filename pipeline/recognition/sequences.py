@@ -14,8 +14,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from pipeline.errors import DataContractError
+from pipeline.options import PadMode, options_of
 
-PAD_MODES = ("post", "pre", "centre")
+PAD_MODES = options_of(PadMode)
 
 
 def pad_offsets(lengths: np.ndarray, pad_length: int, pad_mode: str = "post") -> np.ndarray:

@@ -28,8 +28,9 @@ import torch
 from torch import nn
 
 from pipeline.errors import ConfigError
+from pipeline.options import Optimizer, options_of
 
-OPTIMIZERS = ("adam", "adamax", "nadam", "rmsprop", "sgd")
+OPTIMIZERS = options_of(Optimizer)
 
 #: One epoch's figures: epoch (1-based), loss, accuracy, val_loss, val_accuracy
 #: (NaN without a validation set), seconds.
@@ -68,27 +69,57 @@ def seed_everything(seed: int) -> None:
         torch.backends.cudnn.benchmark = False
 
 
-def make_optimizer(name: str, params: Any, learning_rate: float) -> torch.optim.Optimizer:
+def make_optimizer(
+    name: str, params: Any, learning_rate: float, weight_decay: float = 0.0
+) -> torch.optim.Optimizer:
     """One of the optimisers of Table VI.
 
     Parameters
     ----------
     name : {"adam", "adamax", "nadam", "rmsprop", "sgd"}
-        ``sgd`` is SGD with momentum 0.9 ("SGD + momentum").
+        ``sgd`` is SGD with momentum 0.9 ("SGD + momentum"). ``adam`` with a weight
+        decay is AdamW (decoupled weight decay).
     params : iterable of parameters
     learning_rate : float
+    weight_decay : float
+        L2 / decoupled weight decay (0 = none, the paper's setup).
     """
+    wd = weight_decay
     if name == "adam":
+        if wd > 0:
+            return torch.optim.AdamW(params, lr=learning_rate, weight_decay=wd)
         return torch.optim.Adam(params, lr=learning_rate)
     if name == "adamax":
-        return torch.optim.Adamax(params, lr=learning_rate)
+        return torch.optim.Adamax(params, lr=learning_rate, weight_decay=wd)
     if name == "nadam":
-        return torch.optim.NAdam(params, lr=learning_rate)
+        return torch.optim.NAdam(params, lr=learning_rate, weight_decay=wd, decoupled_weight_decay=wd > 0)
     if name == "rmsprop":
-        return torch.optim.RMSprop(params, lr=learning_rate)
+        return torch.optim.RMSprop(params, lr=learning_rate, weight_decay=wd)
     if name == "sgd":
-        return torch.optim.SGD(params, lr=learning_rate, momentum=0.9)
+        return torch.optim.SGD(params, lr=learning_rate, momentum=0.9, weight_decay=wd)
     raise ConfigError(f"unknown optimizer {name!r} (expected one of {', '.join(OPTIMIZERS)})")
+
+
+#: Learning-rate schedules: constant (the paper), or 5 % linear warm-up then cosine decay.
+SCHEDULES = ("constant", "cosine")
+
+
+def make_schedule(
+    opt: torch.optim.Optimizer, schedule: str, epochs: int
+) -> torch.optim.lr_scheduler.LRScheduler:
+    """Per-epoch learning-rate schedule (stepped once per epoch)."""
+    if schedule not in SCHEDULES:
+        raise ConfigError(f"unknown schedule {schedule!r} (expected one of {', '.join(SCHEDULES)})")
+    warm = max(1, round(0.05 * epochs))
+
+    def factor(e: int) -> float:
+        if schedule == "constant":
+            return 1.0
+        if e < warm:
+            return (e + 1) / warm
+        return 0.5 * (1 + math.cos(math.pi * (e - warm) / max(1, epochs - warm)))
+
+    return torch.optim.lr_scheduler.LambdaLR(opt, factor)
 
 
 def format_epoch(record: EpochRecord, total_epochs: int) -> str:
@@ -235,6 +266,87 @@ def predict_logits(
     return np.concatenate(out, axis=0)
 
 
+#: Maps a batch's indices into the training set to the (inputs, labels) arrays to learn
+#: from (augmentation, standardisation); default: the rows as they are.
+BatchFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """How a network is trained (the paper's: Adam 1e-4, constant rate, no decay).
+
+    Attributes
+    ----------
+    epochs, batch_size : int
+    learning_rate : float
+    optimizer : str
+        One of :data:`OPTIMIZERS`.
+    patience : int
+        Early stopping after this many epochs without a new best (0 = off).
+    weight_decay : float
+    schedule : {"constant", "cosine"}
+    label_smoothing : float
+    """
+
+    epochs: int = 150
+    batch_size: int = 121
+    learning_rate: float = 1e-4
+    optimizer: str = "adam"
+    patience: int = 0
+    weight_decay: float = 0.0
+    schedule: str = "constant"
+    label_smoothing: float = 0.0
+
+
+class _Checkpoint:
+    """Best-validation weights and the early-stopping counter."""
+
+    def __init__(self) -> None:
+        self.key: tuple[float, float] | None = None
+        self.state: dict[str, torch.Tensor] | None = None
+        self.since = 0
+        self.epoch = 0
+
+    def update(self, model: nn.Module, record: EpochRecord, epoch: int) -> None:
+        if math.isnan(record["val_loss"]):
+            key = (0.0, record["loss"])
+        else:
+            key = (record["val_accuracy"], record["val_loss"])
+        if math.isnan(key[1]):
+            key = (key[0], math.inf)
+        if _better(key, self.key):
+            self.key, self.since, self.epoch = key, 0, epoch
+            self.state = {k: v.detach().clone() for k, v in model.state_dict().items()}
+        else:
+            self.since += 1
+
+
+def _train_epoch(
+    model: nn.Module,
+    opt: torch.optim.Optimizer,
+    loss_fn: nn.Module,
+    order: np.ndarray,
+    batch_size: int,
+    batch_fn: BatchFn,
+    dev: torch.device,
+) -> tuple[float, float]:
+    """One pass over the shuffled training set: (mean loss, accuracy)."""
+    model.train()
+    sum_loss, n_correct = 0.0, 0
+    for start in range(0, len(order), batch_size):
+        xb_np, yb_np = batch_fn(order[start : start + batch_size])
+        xb = torch.from_numpy(np.ascontiguousarray(xb_np, dtype=np.float32)).to(dev)
+        yb = torch.from_numpy(np.asarray(yb_np, dtype=np.int64)).to(dev)
+        opt.zero_grad(set_to_none=True)
+        logits = model(xb)
+        loss = loss_fn(logits, yb)
+        loss.backward()
+        opt.step()
+        sum_loss += float(loss.detach()) * len(yb)
+        n_correct += int((logits.detach().argmax(1) == yb).sum())
+    return sum_loss / len(order), n_correct / len(order)
+
+
 def train_network(
     model: nn.Module,
     X: np.ndarray,
@@ -242,11 +354,8 @@ def train_network(
     X_val: np.ndarray | None = None,
     y_val: np.ndarray | None = None,
     *,
-    epochs: int = 150,
-    batch_size: int = 121,
-    learning_rate: float = 1e-4,
-    optimizer: str = "adam",
-    patience: int = 0,
+    recipe: Recipe | None = None,
+    batch_fn: BatchFn | None = None,
     device: str | torch.device = "auto",
     seed: int = 0,
     callbacks: Sequence[EpochCallback] = (),
@@ -256,97 +365,64 @@ def train_network(
     Parameters
     ----------
     model : nn.Module
-        Maps (batch, frames, features) float32 to (batch, n_classes) logits. Its
-        weights should already be initialised under the same ``seed``.
+        Maps (batch, frames, features) float32 to (batch, n_classes) logits, weights
+        initialised under the same ``seed``.
     X : ndarray, shape (n, frames, features), float32
-    y : ndarray of int64, shape (n,)
-        Class indices in ``[0, n_classes)``.
+    y : ndarray of int64, shape (n,), class indices in ``[0, n_classes)``
     X_val, y_val : optional
-        Validation set (labels -1 = class unseen in training: always wrong).
-    epochs : int
-        Maximum number of epochs.
-    batch_size : int
-    learning_rate : float
-    optimizer : {"adam", "adamax", "nadam", "rmsprop", "sgd"}
-    patience : int
-        Early stopping after this many epochs without a new best (0 = off).
+        Validation set, already in the network's input form (labels -1 = class
+        unseen in training: always wrong).
+    recipe : Recipe, optional
+        Epochs, batch size, optimiser, schedule, weight decay, patience (default: the paper's).
+    batch_fn : callable(indices) -> (X_batch, y_batch), optional
+        Builds each training batch (augmentation); default ``X[idx], y[idx]``.
     device : {"auto", "cpu", "cuda"} or torch.device
     seed : int
         Seeds the mini-batch order and dropout.
     callbacks : sequence of callable(EpochRecord)
-        Called after every epoch (e.g. :class:`EpochProgress`). The record of the
-        last epoch carries ``stop=1.0`` when early stopping ends the run.
+        Called after every epoch; the last record carries ``stop=1.0`` on early stopping.
 
     Returns
     -------
     TrainingResult
     """
+    r = recipe or Recipe()
     t0 = time.perf_counter()
     dev = device if isinstance(device, torch.device) else resolve_device(device)
     seed_everything(seed)
     model.to(dev)
-    opt = make_optimizer(optimizer, model.parameters(), learning_rate)
-    loss_fn = nn.CrossEntropyLoss()
-    Xt = torch.from_numpy(np.ascontiguousarray(X, dtype=np.float32)).to(dev)
-    yt = torch.from_numpy(np.asarray(y, dtype=np.int64)).to(dev)
-    has_val = X_val is not None and len(X_val) > 0
-    if has_val:
-        Xv = torch.from_numpy(np.ascontiguousarray(X_val, dtype=np.float32)).to(dev)
-        yv = torch.from_numpy(np.asarray(y_val, dtype=np.int64)).to(dev)
+    opt = make_optimizer(r.optimizer, model.parameters(), r.learning_rate, r.weight_decay)
+    sched = make_schedule(opt, r.schedule, r.epochs)
+    loss_fn = nn.CrossEntropyLoss(label_smoothing=r.label_smoothing)
+    batch_fn = batch_fn or (lambda idx: (X[idx], y[idx]))
+    val = None
+    if X_val is not None and len(X_val) > 0:
+        val = (torch.from_numpy(np.ascontiguousarray(X_val, dtype=np.float32)).to(dev),
+               torch.from_numpy(np.asarray(y_val, dtype=np.int64)).to(dev))  # fmt: skip
     gen = torch.Generator().manual_seed(seed)
-    n = len(Xt)
-    result = TrainingResult(seed=seed, device=str(dev))
-    best_key: tuple[float, float] | None = None
-    best_state: dict[str, torch.Tensor] | None = None
-    since_best = 0
-    for epoch in range(1, epochs + 1):
+    result, best = TrainingResult(seed=seed, device=str(dev)), _Checkpoint()
+    for epoch in range(1, r.epochs + 1):
         te = time.perf_counter()
-        model.train()
-        order = torch.randperm(n, generator=gen).to(dev)
-        sum_loss, n_correct = 0.0, 0
-        for start in range(0, n, batch_size):
-            idx = order[start : start + batch_size]
-            xb, yb = Xt[idx], yt[idx]
-            opt.zero_grad(set_to_none=True)
-            logits = model(xb)
-            loss = loss_fn(logits, yb)
-            loss.backward()
-            opt.step()
-            sum_loss += float(loss.detach()) * len(idx)
-            n_correct += int((logits.detach().argmax(1) == yb).sum())
-        record: EpochRecord = {
-            "epoch": float(epoch),
-            "loss": sum_loss / n,
-            "accuracy": n_correct / n,
-            "val_loss": float("nan"),
-            "val_accuracy": float("nan"),
-        }
-        if has_val:
-            record["val_loss"], record["val_accuracy"] = evaluate_network(model, Xv, yv)
-            key = (record["val_accuracy"], record["val_loss"])
-        else:
-            key = (0.0, record["loss"])
-        if math.isnan(key[1]):
-            key = (key[0], math.inf)
-        if _better(key, best_key):
-            best_key, since_best = key, 0
-            result.best_epoch = epoch
-            best_state = {k: v.detach().clone() for k, v in model.state_dict().items()}
-        else:
-            since_best += 1
+        order = torch.randperm(len(X), generator=gen).numpy()
+        loss, acc = _train_epoch(model, opt, loss_fn, order, r.batch_size, batch_fn, dev)
+        sched.step()
+        record: EpochRecord = {"epoch": float(epoch), "loss": loss, "accuracy": acc,
+                               "val_loss": float("nan"), "val_accuracy": float("nan")}  # fmt: skip
+        if val is not None:
+            record["val_loss"], record["val_accuracy"] = evaluate_network(model, *val)
+        best.update(model, record, epoch)
         record["seconds"] = time.perf_counter() - te
-        stop = patience > 0 and since_best >= patience and epoch < epochs
+        stop = r.patience > 0 and best.since >= r.patience and epoch < r.epochs
         if stop:
             record["stop"] = 1.0
         result.history.append(record)
         for cb in callbacks:
             cb(record)
-        result.epochs_run = epoch
+        result.epochs_run, result.stopped_early = epoch, stop
         if stop:
-            result.stopped_early = True
             break
-    if best_state is not None:
-        model.load_state_dict(best_state)
+    if best.state is not None:
+        model.load_state_dict(best.state)
     model.eval()
-    result.seconds = time.perf_counter() - t0
+    result.best_epoch, result.seconds = best.epoch, time.perf_counter() - t0
     return result

@@ -23,7 +23,7 @@ def test_defaults_from_pipeline_toml():
         ("library.dtw_feature_set='elbows'", "dtw_feature_set"),
         ("library.stability_scale_m=0", "stability_scale_m"),
         ("library.lead_in_s=0", "lead_in_s"),
-        ("library.weight_confidence=-1", "weights"),
+        ("library.weight_confidence=-1", "weight_confidence"),
     ],
 )
 def test_impossible_values_are_rejected(override, match):

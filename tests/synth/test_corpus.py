@@ -154,10 +154,15 @@ def test_settings_map_onto_the_models() -> None:
     assert kwargs["camera"].distance_max_m == 2.5
     assert kwargs["motions"] == ("bow",)
     assert models_from_settings(SynthSettings())["motions"] is None
-    for bad in ("synth.motions=['jump']", "synth.noise_ar_coef=1.0", "synth.camera_distance_min_m=0.1",
-                "synth.stature_min_m=2.0"):  # fmt: skip
+    for bad in ("synth.noise_ar_coef=1.0", "synth.camera_distance_min_m=0.1", "synth.stature_min_m=2.0"):
         with pytest.raises(ConfigError):
             load_settings(overrides=[bad])
+    # Motion names are the synth stage's table: it checks them before generating anything.
+    from pipeline.synth.generate import iter_corpus
+
+    bad_motion = load_settings(overrides=["synth.motions=['jump']"]).synth
+    with pytest.raises(ConfigError, match="unknown motion 'jump'"):
+        next(iter(iter_corpus(1, 1, motions=models_from_settings(bad_motion)["motions"])))
 
 
 def test_cli_writes_the_corpus_and_reports_progress(tmp_path: Path, capsys) -> None:

@@ -1,0 +1,73 @@
+"""Every closed option set of the settings, defined once as a ``Literal`` alias.
+
+The settings models (:mod:`pipeline.config`) type their fields with these aliases, so
+pydantic rejects anything else; code that lists or checks an option (CLI ``choices``,
+dispatch tables, docstrings) takes the values from here with :func:`options_of`
+(``typing.get_args``) instead of repeating them.
+
+Feature-set names are the keys of :data:`pipeline.joints.FEATURE_SETS`, so that table
+stays the one place a feature set is defined.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pipeline.joints import FEATURE_SETS
+
+#: Raw input formats (one adapter each in ``pipeline.ingest.sources``).
+SourceFormat = Literal["canonical", "kinder-gator", "utkinect", "irds"]
+#: UTKinect label file: actionLabel.txt ("original") or actionLabel_modified.txt.
+UTKinectLabels = Literal["original", "modified"]
+#: Inferred (Kinect state 1) samples: spline knots ("use") or dropped ("drop").
+InferredRule = Literal["use", "drop"]
+#: Savitzky-Golay on sequences shorter than the window.
+ShortRule = Literal["shrink", "skip"]
+#: HipYawPitch: held at zero or estimated from the thigh directions.
+HipYawPitchMode = Literal["zero", "estimate"]
+#: Ankles: flat feet or measured from the Kinect foot joints.
+AnkleMode = Literal["flat", "foot"]
+#: Joint that gives the pelvis frame's up axis from SpineBase (mapping.md §1.4).
+PelvisUp = Literal["SpineMid", "SpineShoulder"]
+#: Where the zeros go when a sequence is padded to ``pad_length``.
+PadMode = Literal["post", "pre", "centre"]
+#: Sequences longer than ``pad_length``: time-normalised down, or the length grows.
+LongRule = Literal["resample", "extend"]
+#: Named joint subsets the recognisers learn from (keys of ``FEATURE_SETS``).
+FeatureSet = Literal[tuple(FEATURE_SETS)]  # type: ignore[valid-type]
+#: Joints of the typicality DTW: a feature set or "all" (NAO_JOINTS).
+DtwFeatureSet = Literal[("all", *FEATURE_SETS)]  # type: ignore[valid-type]
+#: Optimisers of the 1D-CNN (paper Table VI).
+Optimizer = Literal["adam", "adamax", "nadam", "rmsprop", "sgd"]
+#: Torch device choice.
+Device = Literal["auto", "cpu", "cuda"]
+#: Evaluation splits: stratified random 60/20/20, or no subject shared.
+SplitKind = Literal["random", "subject"]
+#: Fig. 10 / Table VI grid: a few values per factor, or the paper's ranges.
+ExperimentGrid = Literal["reduced", "full"]
+#: MLP inputs: per-channel statistics or the flattened padded sequence.
+MLPFeatures = Literal["stats", "flat"]
+#: NAO hardware version of the robot model.
+RobotVersion = Literal["V5", "V4"]
+#: How the balance stage decides the support phase.
+SupportRule = Literal["both", "hip_roll", "feet"]
+#: Prefect task runner of the flows.
+TaskRunner = Literal["thread", "dask"]
+
+
+def options_of(alias: Any) -> tuple[str, ...]:
+    """The values of a ``Literal`` alias, in declaration order.
+
+    Parameters
+    ----------
+    alias : typing.Literal
+        One of this module's aliases, e.g. ``PadMode``.
+
+    Returns
+    -------
+    tuple of str
+        ``typing.get_args(alias)``, e.g. ``("post", "pre", "centre")``.
+    """
+    from typing import get_args
+
+    return tuple(get_args(alias))
