@@ -345,6 +345,58 @@ class LibrarySettings(_Section):
         return self
 
 
+PositiveFloat = Annotated[float, Field(gt=0)]
+
+
+class PhysicsSettings(_Section):
+    """Physics check on a MuJoCo NAO built from the robot tables (docs/PHYSICS.md)."""
+
+    section_name: ClassVar[str] = "physics"
+
+    #: Servo stiffness of every joint, N·m/rad; every check runs each value.
+    stiffnesses: list[PositiveFloat] = Field(default_factory=lambda: [50.0, 100.0], min_length=1)
+    #: Servo damping (position actuator kv), N·m·s/rad.
+    servo_damping_nms_per_rad: float = Field(1.0, ge=0)
+    #: Reflected rotor inertia added to every joint (MuJoCo armature), kg·m².
+    armature_kgm2: float = Field(0.01, ge=0)
+    #: Passive joint friction loss, N·m.
+    frictionloss_nm: float = Field(0.02, ge=0)
+    #: Sole–floor sliding friction coefficient.
+    friction: float = Field(1.0, gt=0)
+    #: Simulation time step, seconds (implicitfast integrator).
+    timestep_s: float = Field(0.002, gt=0, le=0.01)
+    #: Settling in the first pose before playback / hold of the last pose after it, seconds.
+    settle_s: float = Field(1.0, ge=0)
+    hold_s: float = Field(1.0, ge=0)
+    #: Record every n-th simulation step.
+    record_every: int = Field(5, ge=1)
+    #: A fall: torso below this share of its pose's standing height, or tilted more than
+    #: fall_tilt_deg from the pose's upright.
+    fall_height_ratio: float = Field(0.6, gt=0, lt=1)
+    fall_tilt_deg: float = Field(45.0, gt=0, lt=90)
+    #: Verdict margins to the fall criteria (a pass needs both).
+    pass_height_ratio: float = Field(0.75, gt=0, le=1)
+    pass_tilt_deg: float = Field(25.0, gt=0, lt=90)
+    #: Verdict: stance-foot slip at most this, millimetres.
+    max_slip_mm: float = Field(20.0, ge=0)
+    #: Verdict: a lifted foot is unloaded on at least this share of its lifted frames.
+    min_lift_unloaded: float = Field(0.5, ge=0, le=1)
+    #: A foot bears load above this normal force, newtons.
+    contact_force_n: float = Field(1.0, ge=0)
+    #: Kinematic lift rule (trajectories without contact columns), metres.
+    lift_threshold_m: float = Field(0.01, gt=0)
+    #: Robustness run at the lowest stiffness: friction and damping scales, command delay (s).
+    robust_variant: bool = True
+    robust_friction_scale: float = Field(0.7, gt=0)
+    robust_damping_scale: float = Field(0.5, ge=0)
+    robust_delay_s: float = Field(0.02, ge=0)
+    #: Physics flow: recordings per motion and version in the physics table (0 = all).
+    sample_per_motion: int = Field(3, ge=0)
+    sample_seed: int = 0
+    #: The library exports only exemplars that pass the physics check.
+    gate_library: bool = True
+
+
 class FlowSettings(_Section):
     """How the Prefect flows execute (the scale-out path is Dask via prefect-dask)."""
 
@@ -372,6 +424,7 @@ class Settings(_Section):
     mlp: MLPSettings = Field(default_factory=MLPSettings)
     balance: BalanceSettings = Field(default_factory=BalanceSettings)
     library: LibrarySettings = Field(default_factory=LibrarySettings)
+    physics: PhysicsSettings = Field(default_factory=PhysicsSettings)
     flows: FlowSettings = Field(default_factory=FlowSettings)
 
     def to_dict(self) -> dict[str, Any]:
