@@ -19,9 +19,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from pipeline.config import PreprocessSettings
+from pipeline.config import ContactsSettings, PreprocessSettings
 from pipeline.errors import InputFileError
-from pipeline.joints import JOINT_INDEX, NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.joints import JOINT_INDEX, KINECT_V2_JOINTS, NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.preprocess.contacts import FootContacts, foot_contacts, sdk_floor
 from pipeline.preprocess.frames import is_mirrored
 from pipeline.preprocess.holds import fill_from_nearest
 from pipeline.preprocess.interpolate import Resampled, resample_recording
@@ -35,8 +36,12 @@ from pipeline.preprocess.mapping import (
 from pipeline.preprocess.smoothing import savgol_smooth, savgol_window_used
 from pipeline.recording import Recording
 
+#: Foot-contact columns of an angle table (after the joints; True = foot bears load).
+CONTACT_COLUMNS: tuple[str, ...] = ("contact_left", "contact_right")
 #: Columns of every angle table, in order (``data/processed/angles``).
-FRAME_COLUMNS: tuple[str, ...] = ("recording_id", "frame", "time_s", *NAO_JOINTS)
+FRAME_COLUMNS: tuple[str, ...] = ("recording_id", "frame", "time_s", *NAO_JOINTS, *CONTACT_COLUMNS)
+#: Position columns of a skeleton table (``data/processed/skeleton``).
+SKELETON_COLUMNS: tuple[str, ...] = tuple(f"{j}_{a}" for j in KINECT_V2_JOINTS for a in "xyz")
 
 _CIRCULAR = np.array([j in CIRCULAR_JOINTS for j in NAO_JOINTS])
 
@@ -103,7 +108,12 @@ def smooth_angles(angles: np.ndarray, settings: PreprocessSettings) -> np.ndarra
     return x
 
 
-def angle_frame(recording_id: str, time_s: np.ndarray, angles: np.ndarray) -> pd.DataFrame:
+def angle_frame(
+    recording_id: str,
+    time_s: np.ndarray,
+    angles: np.ndarray,
+    contacts: tuple[np.ndarray, np.ndarray] | None = None,
+) -> pd.DataFrame:
     """The angle table of one recording (``FRAME_COLUMNS``).
 
     Parameters
@@ -111,11 +121,14 @@ def angle_frame(recording_id: str, time_s: np.ndarray, angles: np.ndarray) -> pd
     recording_id : str
     time_s : ndarray, shape (n,), seconds since the first frame
     angles : ndarray, shape (n, 24), radians, ``NAO_JOINTS`` order
+    contacts : (ndarray, ndarray), optional
+        Left and right foot contact, bool, shape (n,) each; default: both True.
 
     Returns
     -------
     pandas.DataFrame
-        ``recording_id`` (str), ``frame`` (int32), ``time_s`` (float32), joints (float32).
+        ``recording_id`` (str), ``frame`` (int32), ``time_s`` (float32), joints
+        (float32), ``contact_left``, ``contact_right`` (bool).
     """
     n = angles.shape[0]
     data: dict[str, Any] = {
@@ -126,7 +139,36 @@ def angle_frame(recording_id: str, time_s: np.ndarray, angles: np.ndarray) -> pd
     a32 = np.asarray(angles, dtype=np.float32)
     for i, j in enumerate(NAO_JOINTS):
         data[j] = a32[:, i]
+    both = contacts or (np.ones(n, dtype=bool), np.ones(n, dtype=bool))
+    for name, c in zip(CONTACT_COLUMNS, both, strict=True):
+        data[name] = np.asarray(c, dtype=bool)
     return pd.DataFrame(data, columns=list(FRAME_COLUMNS))
+
+
+def skeleton_frame(recording_id: str, time_s: np.ndarray, positions: np.ndarray) -> pd.DataFrame:
+    """The skeleton table of one recording (skeleton store, ``SKELETON_COLUMNS``).
+
+    Parameters
+    ----------
+    recording_id : str
+    time_s : ndarray, shape (n,), seconds since the first frame
+    positions : ndarray, shape (n, 25, 3), metres, Kinect camera space (NaN = not valid)
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``recording_id`` (str), ``frame`` (int32), ``time_s`` (float32), then
+        ``<Joint>_x/_y/_z`` (float32).
+    """
+    n = positions.shape[0]
+    flat = np.asarray(positions, dtype=np.float32).reshape(n, -1)
+    data: dict[str, Any] = {
+        "recording_id": pd.Series([recording_id] * n, dtype="string"),
+        "frame": np.arange(n, dtype=np.int32),
+        "time_s": np.asarray(time_s, dtype=np.float32),
+    }
+    data |= {c: flat[:, i] for i, c in enumerate(SKELETON_COLUMNS)}
+    return pd.DataFrame(data)
 
 
 def preprocess_recording(
