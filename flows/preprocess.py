@@ -19,8 +19,11 @@ from prefect import flow, task
 from prefect.context import TaskRunContext
 
 from flows.common import Progress, batched, dataset_name_for, say, stable_hash, task_runner_for
+from pipeline import layout
 from pipeline.config import Settings, write_effective_config
-from pipeline.errors import InputFileError, PipelineError
+from pipeline.errors import InputFileError
+from pipeline.ingest.sources import read_items, write_items  # noqa: F401  (read_items: re-export)
+from pipeline.preprocess.batch import remove_stale_parts, write_tensor_file
 from pipeline.recording import sha256_file
 
 #: Source folders whose code, when changed, invalidates the batch cache.
@@ -111,57 +114,12 @@ def preprocess_batch(items: list, settings: Settings, angles_dir: str) -> dict[s
 @task(name="build-tensors")
 def build_tensor_file(processed_dir: str, settings: Settings) -> dict[str, Any]:
     """Zero-padded tensors from the angle dataset and the ledger; returns a summary."""
-    from pipeline.ingest.ledger import read_ledger
-    from pipeline.preprocess.store import read_angles
-    from pipeline.preprocess.tensors import build_tensors, save_tensors
-
-    processed = Path(processed_dir)
-    ledger = read_ledger(processed / "recordings.parquet")
-    usable = ledger[(ledger["status"] == "processed") & (ledger["label"].astype(str) != "")]
-    if usable.empty:
-        raise PipelineError(f"no processed, labelled recordings in {processed} to build tensors from")
-    frames = read_angles(processed / "angles", recording_ids=list(usable["recording_id"]))
-    labels = dict(zip(usable["recording_id"], usable["label"], strict=True))
-    groups = dict(zip(usable["recording_id"], usable["subject"].astype(str), strict=True))
-    ds = build_tensors(frames, labels, groups, settings.tensors)
-    save_tensors(ds, processed / "tensors.npz")
-    return {
-        "n": int(ds.X.shape[0]),
-        "shape": list(ds.X.shape),
-        "classes": list(ds.classes),
-        "n_long": int(ds.n_long),
-        "long_rule": ds.long_rule,
-    }
+    return write_tensor_file(processed_dir, settings)
 
 
-ITEMS_FILE = "items.json"
-
-
-def write_items(items: list, path: Path) -> Path:
-    """Record the raw items of a run (so later stages can re-read one recording)."""
-    from dataclasses import asdict
-
-    from pipeline.atomic import write_json_atomic
-
-    return write_json_atomic(path, [asdict(it) for it in items])
-
-
-def read_items(path: Path) -> dict[str, Any]:
-    """recording_id → ``RawItem`` from ``items.json``."""
-    import json
-
-    from pipeline.ingest.sources import RawItem
-
-    return {d["item_id"]: RawItem(**d) for d in json.loads(Path(path).read_text())}
-
-
-def _remove_stale_parts(angles_dir: Path, keep: set[str]) -> int:
-    removed = 0
-    for path in angles_dir.rglob("*.parquet"):
-        if str(path) not in keep:
-            path.unlink()
-            removed += 1
-    return removed
+# re-exported for the other flows (the functions live in pipeline/)
+ITEMS_FILE = layout.ITEMS_FILE
+_remove_stale_parts = remove_stale_parts
 
 
 @flow(name="preprocess", log_prints=False, validate_parameters=False)

@@ -26,6 +26,7 @@ from pipeline.errors import InputFileError
 from pipeline.ingest.rawfile import RawText, read_raw_text
 from pipeline.ingest.tables import check_columns, numeric_block, parse_csv_text
 from pipeline.joints import INFERRED, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
+from pipeline.layout import MANIFEST_FILE
 from pipeline.recording import Recording
 
 MANIFEST_COLUMNS: tuple[str, ...] = (
@@ -121,7 +122,7 @@ def write_recordings(recs: Sequence[Recording], out_dir: str | Path, subdir: str
         rel = f"{subdir}/{rec.recording_id}.csv" if subdir else f"{rec.recording_id}.csv"
         write_canonical_csv(rec, out_dir / rel)
         rows.append(manifest_row(rec, rel))
-    return write_manifest(rows, out_dir / "manifest.csv")
+    return write_manifest(rows, out_dir / MANIFEST_FILE)
 
 
 def recording_from_text(raw: RawText, **metadata) -> Recording:

@@ -34,11 +34,12 @@ from pipeline.ingest.ledger import (
 )
 from pipeline.ingest.rawfile import read_raw_text
 from pipeline.ingest.validate import validate_recording
+from pipeline.layout import MANIFEST_FILE
 from pipeline.options import SourceFormat, options_of
 from pipeline.recording import Recording, sha256_file
 
 SOURCES: tuple[str, ...] = options_of(SourceFormat)
-MANIFEST_NAME = "manifest.csv"
+MANIFEST_NAME = MANIFEST_FILE
 
 #: Progress callback: (items done, items in all).
 Progress = Callable[[int, int], None]

@@ -24,6 +24,7 @@ from pipeline.atomic import write_json_atomic, write_text_atomic
 from pipeline.config import LibrarySettings, Settings
 from pipeline.errors import DataContractError, PipelineError
 from pipeline.joints import FEATURE_SETS, NAO_JOINTS
+from pipeline.layout import CANDIDATES_FILE, LIBRARY_FILE  # re-exported (the catalogue names them)
 from pipeline.library.dtw import pairwise_dtw, typicality_from_distances
 from pipeline.library.exports import export_entry, library_trajectory, motion_slug
 from pipeline.library.fidelity import SimilarityFn, imitation_fidelity
@@ -40,8 +41,6 @@ from pipeline.library.select import (
 BalanceFn = Callable[[pd.DataFrame], tuple[pd.DataFrame, pd.DataFrame]]
 
 LIBRARY_FORMAT_VERSION = "1.0"
-LIBRARY_FILE = "library.json"
-CANDIDATES_FILE = "candidates.csv"
 
 #: The stability figures of a library entry (docs/CONTRACTS.md).
 STABILITY_KEYS: tuple[str, ...] = (

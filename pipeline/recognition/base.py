@@ -32,9 +32,10 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 
+from pipeline import layout
 from pipeline.errors import DataContractError
 
-SIDECAR_NAME = "model.json"
+SIDECAR_NAME = layout.MODEL_SIDECAR_FILE
 SIDECAR_FORMAT = "kinect-nao-model"
 SIDECAR_VERSION = 1
 

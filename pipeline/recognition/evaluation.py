@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from pipeline import layout
 from pipeline.atomic import write_json_atomic, write_with_atomic
 from pipeline.config import Settings
 from pipeline.errors import DataContractError
@@ -35,32 +36,11 @@ from pipeline.recognition.metrics import METRIC_NAMES, classification_metrics, m
 from pipeline.recognition.registry import METHODS, make_classifier
 from pipeline.recognition.splits import Split, make_split
 
-RUNS_COLUMNS = (
-    "dataset", "method", "split", "seed", *METRIC_NAMES, "n_train", "n_val", "n_test", "fit_seconds",
-)  # fmt: skip
-SUMMARY_COLUMNS = (
-    "dataset",
-    "method",
-    "split",
-    "metric",
-    "mean",
-    "ci95_low",
-    "ci95_high",
-    "n_seeds",
-)
-PER_CLASS_COLUMNS = (
-    "dataset", "method", "split", "seed", "class", "precision", "sensitivity", "specificity", "f1", "support",
-)  # fmt: skip
-HISTORY_COLUMNS = (
-    "dataset",
-    "split",
-    "seed",
-    "epoch",
-    "loss",
-    "accuracy",
-    "val_loss",
-    "val_accuracy",
-)
+#: The metric-table schemas live in the artefact catalogue (the report reads them too).
+RUNS_COLUMNS = layout.RUNS_COLUMNS
+SUMMARY_COLUMNS = layout.SUMMARY_COLUMNS
+PER_CLASS_COLUMNS = layout.PER_CLASS_COLUMNS
+HISTORY_COLUMNS = layout.HISTORY_COLUMNS
 
 Progress = Callable[[str], None]
 
@@ -237,12 +217,12 @@ def evaluate_methods(
         key = (r["method"], r["split"])
         totals[key] = totals.get(key, 0) + np.asarray(r["matrix"])
     files = {
-        "runs": write_csv_atomic(out_dir / "runs.csv", runs, RUNS_COLUMNS),
-        "summary": write_csv_atomic(out_dir / "summary.csv", summary, SUMMARY_COLUMNS),
-        "per_class": write_csv_atomic(out_dir / "per_class.csv", per_class, PER_CLASS_COLUMNS),
-        "history": write_csv_atomic(out_dir / "history.csv", history, HISTORY_COLUMNS),
+        "runs": write_csv_atomic(out_dir / layout.RUNS_FILE, runs, RUNS_COLUMNS),
+        "summary": write_csv_atomic(out_dir / layout.SUMMARY_FILE, summary, SUMMARY_COLUMNS),
+        "per_class": write_csv_atomic(out_dir / layout.PER_CLASS_FILE, per_class, PER_CLASS_COLUMNS),
+        "history": write_csv_atomic(out_dir / layout.HISTORY_FILE, history, HISTORY_COLUMNS),
         "confusion": write_json_atomic(
-            out_dir / "confusion.json",
+            out_dir / layout.CONFUSION_FILE,
             {
                 dataset_name: {
                     "dataset": dataset_name,
@@ -365,7 +345,7 @@ def train_final_models(
         say(f"{tag} saved to {out}; test accuracy {m['accuracy']:.3f}")
     predictions = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     pred_path = write_with_atomic(
-        models_dir / "predictions.csv", lambda p: predictions.to_csv(p, index=False), suffix=".csv"
+        layout.predictions(models_dir), lambda p: predictions.to_csv(p, index=False), suffix=".csv"
     )
     return {
         "models": model_dirs,

@@ -25,15 +25,14 @@ from typing import Any
 
 import numpy as np
 
+from pipeline import layout
 from pipeline.config import Settings
 from pipeline.errors import ConfigError
 from pipeline.recognition.dataset import RecognitionData, as_recognition_data
 from pipeline.recognition.evaluation import fit_on_split, predict_indices, write_csv_atomic
 from pipeline.recognition.splits import Split, make_split
 
-EXPERIMENT_COLUMNS = (
-    "dataset", "experiment", "value", "seed", "train_accuracy", "val_accuracy", "test_accuracy", "epochs_run",
-)  # fmt: skip
+EXPERIMENT_COLUMNS = layout.EXPERIMENT_COLUMNS  # the catalogue's schema (the report reads it)
 
 #: The grids. "full": the paper's ranges (Fig. 10 a–c, Table VI, Ajili et al.'s 5–100 grid).
 GRIDS: dict[str, dict[str, list[Any]]] = {
@@ -144,7 +143,7 @@ def run_experiments(
     say = progress or (lambda _line: None)
     grid = dict(GRIDS[settings.training.experiment_grid] if grid is None else grid)
     seeds = list(seeds) if seeds is not None else [settings.seed]
-    path = Path(out_dir) / "experiments.csv"
+    path = Path(out_dir) / layout.EXPERIMENTS_FILE
     rows: list[dict[str, Any]] = []
     failed: list[dict[str, Any]] = []
     for seed in seeds:

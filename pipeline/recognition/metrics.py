@@ -22,13 +22,10 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-METRIC_NAMES: tuple[str, ...] = (
-    "accuracy",
-    "precision_macro",
-    "sensitivity_macro",
-    "specificity_macro",
-    "f1_macro",
-)
+from pipeline.layout import METRIC_COLUMNS
+
+#: The headline metrics (the catalogue's ``runs.csv`` metric columns).
+METRIC_NAMES: tuple[str, ...] = METRIC_COLUMNS
 
 
 def confusion_matrix(y_true: Any, y_pred: Any, n_classes: int) -> np.ndarray:

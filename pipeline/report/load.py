@@ -25,62 +25,21 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from pipeline import layout
 from pipeline.errors import DataContractError
 from pipeline.report.confusion import ConfusionMatrix, parse_confusion
 
 #: Text that marks synthetic data wherever its results appear.
 SYNTHETIC_LABEL = "SYNTHETIC data"
 
-#: The metric names of ``summary.csv`` (``runs.csv`` column names) in display order.
-METRICS: tuple[str, ...] = (
-    "accuracy",
-    "precision_macro",
-    "sensitivity_macro",
-    "specificity_macro",
-    "f1_macro",
-)
-
-SUMMARY_COLUMNS = (
-    "dataset",
-    "method",
-    "split",
-    "metric",
-    "mean",
-    "ci95_low",
-    "ci95_high",
-    "n_seeds",
-)
-RUNS_COLUMNS = ("dataset", "method", "split", "seed", *METRICS)
-HISTORY_COLUMNS = (
-    "dataset",
-    "split",
-    "seed",
-    "epoch",
-    "loss",
-    "accuracy",
-    "val_loss",
-    "val_accuracy",
-)
-EXPERIMENTS_COLUMNS = (
-    "dataset",
-    "experiment",
-    "value",
-    "seed",
-    "train_accuracy",
-    "val_accuracy",
-    "test_accuracy",
-)
-BALANCE_COLUMNS = (
-    "dataset",
-    "motion",
-    "n_recordings",
-    "n_frames",
-    "n_infeasible",
-    "min_margin_before_m",
-    "min_margin_after_m",
-    "fraction_inside_before",
-    "fraction_inside_after",
-)
+#: The metric names of ``summary.csv`` (``runs.csv`` column names) in display order, and
+#: the shared table schemas: defined once, in the artefact catalogue (pipeline.layout).
+METRICS: tuple[str, ...] = layout.METRIC_COLUMNS
+SUMMARY_COLUMNS = layout.SUMMARY_COLUMNS
+RUNS_COLUMNS = layout.RUNS_REQUIRED
+HISTORY_COLUMNS = layout.HISTORY_COLUMNS
+EXPERIMENTS_COLUMNS = layout.EXPERIMENT_REQUIRED
+BALANCE_COLUMNS = layout.BALANCE_SUMMARY_COLUMNS
 #: The ledger columns the report cannot do without (the others degrade gracefully).
 LEDGER_REQUIRED = ("recording_id", "dataset", "status")
 
@@ -307,17 +266,17 @@ def load_confusion(path: Path, summary: pd.DataFrame) -> list[ConfusionMatrix]:
 
 def input_paths(reports_dir: Path, processed_dir: Path, library_dir: Path) -> dict[str, Path]:
     """Where each input lives (key → path), whether or not it exists."""
-    metrics = reports_dir / "metrics"
+    rep = layout.ReportsLayout(Path(reports_dir))
     return {
-        "summary": metrics / "summary.csv",
-        "runs": metrics / "runs.csv",
-        "history": metrics / "history.csv",
-        "experiments": metrics / "experiments.csv",
-        "confusion": metrics / "confusion.json",
-        "ledger": processed_dir / "recordings.parquet",
-        "balance_summary": reports_dir / "balance" / "balance_summary.csv",
-        "balance_dir": reports_dir / "balance",
-        "library": library_dir / "library.json",
+        "summary": rep.metrics.summary,
+        "runs": rep.metrics.runs,
+        "history": rep.metrics.history,
+        "experiments": rep.metrics.experiments,
+        "confusion": rep.metrics.confusion,
+        "ledger": layout.ProcessedLayout(Path(processed_dir)).ledger,
+        "balance_summary": rep.balance_summary,
+        "balance_dir": rep.balance_dir,
+        "library": Path(library_dir) / layout.LIBRARY_FILE,
     }
 
 

@@ -1,6 +1,6 @@
 """ABTN: the paper's adaptive balancing technique for NAO (§3.2, Algorithms 1 and 2).
 
-:func:`balance_trajectory` turns a NAO joint-angle trajectory into a balanced one,
+:func:`abtn_balance` turns a NAO joint-angle trajectory into a balanced one,
 frame by frame, vectorised over frames (the per-frame decisions are masks):
 
 1. **Sanitise**: joints clipped to their limits (``NAO_V5_LIMITS``; the ankle roll also
@@ -34,6 +34,10 @@ forces are not modelled. Resolutions of the paper's ambiguities are documented i
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import NamedTuple
+
 import numpy as np
 import pandas as pd
 
@@ -58,6 +62,7 @@ from pipeline.robot.support import (
     LEFT,
     PHASE_NAMES,
     RIGHT,
+    SupportState,
     combine_phases,
     debounce_phases,
     foot_lift_heights,
@@ -66,10 +71,29 @@ from pipeline.robot.support import (
     support_state,
 )
 
-#: Pitch-stage codes → names (0 is never used: pitch control always runs).
-PITCH_STAGES: tuple[str, ...] = ("none", "ankle", "knee", "hip", "failed")
-#: Roll-stage codes → names (0: not in single support).
-ROLL_STAGES: tuple[str, ...] = ("none", "ankle_roll", "hip_roll", "failed")
+
+class PitchStage(IntEnum):
+    """Algorithm 1's outcome per frame: the stage whose RealZ met the range, or FAILED."""
+
+    NONE = 0  # never produced: pitch control always runs
+    ANKLE = 1
+    KNEE = 2
+    HIP = 3
+    FAILED = 4
+
+
+class RollStage(IntEnum):
+    """Algorithm 2's outcome per frame (NONE: not in single support)."""
+
+    NONE = 0
+    ANKLE_ROLL = 1
+    HIP_ROLL = 2
+    FAILED = 3
+
+
+#: Stage code → name, as written in the report.
+PITCH_STAGES: tuple[str, ...] = tuple(st.name.lower() for st in PitchStage)
+ROLL_STAGES: tuple[str, ...] = tuple(st.name.lower() for st in RollStage)
 
 _FD_STEP = 1e-4  # rad, finite-difference step of the correction's Jacobian
 _MAX_STEP = 0.2  # rad, largest Newton step of the correction
@@ -151,7 +175,9 @@ def pitch_control(
     ok2 = ~ok1 & in_range(a1, k1, h0)
     h1 = np.where(ok1 | ok2, h0, hip_pitch_for_balance(a1, k1, h0, lo_h, hi_h, sag))
     ok3 = ~ok1 & ~ok2 & in_range(a1, k1, h1)
-    stage = np.select([ok1, ok2, ok3], [1, 2, 3], 4).astype(np.int8)
+    stage = np.select(
+        [ok1, ok2, ok3], [PitchStage.ANKLE, PitchStage.KNEE, PitchStage.HIP], PitchStage.FAILED
+    ).astype(np.int8)
 
     out = q.copy()
     for joint, delta in (("AnklePitch", a1 - a0), ("KneePitch", k1 - k0), ("HipPitch", h1 - h0)):
@@ -193,7 +219,7 @@ def roll_control(
         ok1 = in_range(ar, hr0)
         hr = np.where(ok1, hr0, hip_roll_for_balance(ar, hr0, lo_h, hi_h, fr))
         ok2 = ~ok1 & in_range(ar, hr)
-        stage[m] = np.select([ok1, ok2], [1, 2], 3)
+        stage[m] = np.select([ok1, ok2], [RollStage.ANKLE_ROLL, RollStage.HIP_ROLL], RollStage.FAILED)
         out[np.flatnonzero(m), J[f"{side}AnkleRoll"]] = ar
         out[np.flatnonzero(m), J[f"{side}HipRoll"]] = hr
     return out, stage
@@ -223,7 +249,7 @@ _DIRECTIONS = {
 
 def correct_com(
     q: np.ndarray, phase: np.ndarray, model: RobotModel, settings: BalanceSettings
-) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+) -> tuple[np.ndarray, np.ndarray, SupportState]:
     """Full-FK verification and correction of the CoM's ground projection.
 
     For frames whose margin is below ``settings.margin_m``, damped Newton steps (finite-
@@ -237,7 +263,7 @@ def correct_com(
     q_new : ndarray, shape (n, 24)
     corrected : ndarray of bool, shape (n,)
         Frames the correction changed.
-    state : dict
+    state : SupportState
         :func:`pipeline.robot.support.support_state` of ``q_new``.
     """
     q = q.copy()
@@ -248,28 +274,28 @@ def correct_com(
         for code in (DOUBLE, LEFT, RIGHT):
             D[phase == code] = _DIRECTIONS[(level, code)]
         for _ in range(settings.correction_steps):
-            todo = np.flatnonzero(state["margin"] < settings.margin_m)
+            todo = np.flatnonzero(state.margin < settings.margin_m)
             if todo.size == 0:
                 return q, corrected, state
             qs, ph, Ds = q[todo], phase[todo], D[todo]
-            base = state["com_ref"][todo, :2]
+            base = state.com_ref[todo, :2]
             jac = np.empty((todo.size, 2, 2))
             for j in range(2):
                 sj = support_state(qs + _FD_STEP * Ds[:, j], ph, model)
-                jac[:, :, j] = (sj["com_ref"][:, :2] - base) / _FD_STEP
-            err = state["centroid"][todo] - base
+                jac[:, :, j] = (sj.com_ref[:, :2] - base) / _FD_STEP
+            err = state.centroid[todo] - base
             jt = np.swapaxes(jac, 1, 2)
             lhs = jt @ jac + 1e-6 * np.eye(2)
             u = np.linalg.solve(lhs, (jt @ err[:, :, None]))[:, :, 0]
             u = np.clip(u, -_MAX_STEP, _MAX_STEP)
             q_new = enforce_limits(qs + u[:, 0:1] * Ds[:, 0] + u[:, 1:2] * Ds[:, 1], model)
             s_new = support_state(q_new, ph, model)
-            better = s_new["margin"] > state["margin"][todo]
+            better = s_new.margin > state.margin[todo]
             idx = todo[better]
             q[idx] = q_new[better]
             corrected[idx] = True
-            for key, val in state.items():
-                val[idx] = s_new[key][better]
+            for val, new in zip(state, s_new, strict=True):
+                val[idx] = new[better]
     return q, corrected, state
 
 
@@ -298,44 +324,163 @@ def _changed_strings(delta: np.ndarray, names: tuple[str, ...], tol: float = 1e-
     return labels[inv.reshape(-1)]
 
 
-def _balance_matrix(
-    q_in: np.ndarray, model: RobotModel, s: BalanceSettings, groups: np.ndarray
-) -> dict[str, np.ndarray]:
-    """Steps 1-5 of the module docstring on an angle matrix (no holding)."""
+@dataclass
+class AbtnResult:
+    """Steps 1-5 of the module docstring on an angle matrix (before holding).
+
+    Attributes
+    ----------
+    q0, q : ndarray, shape (n, 24)
+        Sanitised input and balanced output, radians.
+    phase, ph_hip, ph_feet : ndarray of int8, shape (n,)
+        The phase used, the hip-roll rule's and the foot-height rule's.
+    before, after : SupportState
+        Of ``q0`` and ``q`` under ``phase``.
+    pitch_stage, roll_stage : ndarray of int8, shape (n,)
+        :class:`PitchStage` / :class:`RollStage` codes.
+    corrected : ndarray of bool, shape (n,)
+    """
+
+    q0: np.ndarray
+    q: np.ndarray
+    phase: np.ndarray
+    ph_hip: np.ndarray
+    ph_feet: np.ndarray
+    before: SupportState
+    after: SupportState
+    pitch_stage: np.ndarray
+    roll_stage: np.ndarray
+    corrected: np.ndarray
+
+
+def _abtn_passes(q: np.ndarray, com0: np.ndarray, phase: np.ndarray, model: RobotModel,
+                 s: BalanceSettings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``iterations`` passes of Algorithms 1 + 2; the deepest successful stage per frame
+    ("failed" if the last pass failed)."""
+    pitch_best = np.zeros(len(q), dtype=np.int8)
+    roll_best = np.zeros(len(q), dtype=np.int8)
+    ps = rs = np.zeros(len(q), dtype=np.int8)
+    for it in range(s.iterations):
+        com = com0 if it == 0 else com_matrix(q, model)
+        q, ps = pitch_control(q, com, phase, model, s)
+        q, rs = roll_control(q, com, phase, model, s)
+        q = enforce_limits(q, model)
+        pitch_best = np.maximum(pitch_best, np.where(ps == PitchStage.FAILED, 0, ps))
+        roll_best = np.maximum(roll_best, np.where(rs == RollStage.FAILED, 0, rs))
+    pitch = np.where(ps == PitchStage.FAILED, PitchStage.FAILED, pitch_best).astype(np.int8)
+    roll = np.where(rs == RollStage.FAILED, RollStage.FAILED, roll_best).astype(np.int8)
+    return q, pitch, roll
+
+
+def abtn_matrix(
+    q_in: np.ndarray, model: RobotModel, s: BalanceSettings, groups: np.ndarray,
+    phase: np.ndarray | None = None,
+) -> AbtnResult:
+    """Steps 1-5 of the module docstring on an angle matrix (no holding).
+
+    ``phase`` overrides the support rule (e.g. the human's contacts); by default it comes
+    from ``s.support_rule`` ("both" | "hip_roll" | "feet") on the input pose.
+    """
     q0 = enforce_limits(q_in, model)
     soles0 = sole_transforms_matrix(q0, model)
     ph_hip = support_phase_from_hip_roll(q0, np.radians(s.roll_threshold_deg))
     ph_feet = support_phase_from_feet(soles0, s.lift_threshold_m)
-    phase = debounce_phases(
-        combine_phases(ph_hip, ph_feet, s.support_rule), ph_feet, groups, s.min_phase_frames
-    )
+    if phase is None:
+        phase = debounce_phases(
+            combine_phases(ph_hip, ph_feet, s.support_rule), ph_feet, groups, s.min_phase_frames
+        )
+    phase = np.asarray(phase, dtype=np.int8)
     before = support_state(q0, phase, model)
-
-    q = q0.copy()
-    # deepest successful stage over the passes; "failed" if the last pass failed
-    pitch_best = np.zeros(len(q), dtype=np.int8)
-    roll_best = np.zeros(len(q), dtype=np.int8)
-    for it in range(s.iterations):
-        com = before["com"] if it == 0 else com_matrix(q, model)
-        q, ps = pitch_control(q, com, phase, model, s)
-        q, rs = roll_control(q, com, phase, model, s)
-        q = enforce_limits(q, model)
-        pitch_best = np.maximum(pitch_best, np.where(ps == 4, 0, ps))
-        roll_best = np.maximum(roll_best, np.where(rs == 3, 0, rs))
-    pitch_stage = np.where(ps == 4, 4, pitch_best).astype(np.int8)
-    roll_stage = np.where(rs == 3, 3, roll_best).astype(np.int8)
+    q, pitch_stage, roll_stage = _abtn_passes(q0.copy(), before.com, phase, model, s)
     q, corrected, after = correct_com(q, phase, model, s)
-    return {
-        "q0": q0, "q": q, "phase": phase, "ph_hip": ph_hip, "ph_feet": ph_feet,
-        "before": before, "after": after, "pitch_stage": pitch_stage,
-        "roll_stage": roll_stage, "corrected": corrected,
-    }  # fmt: skip
+    return AbtnResult(q0, q, phase, ph_hip, ph_feet, before, after, pitch_stage, roll_stage, corrected)
 
 
-def balance_trajectory(
+class _Held(NamedTuple):
+    q: np.ndarray
+    margin: np.ndarray
+    phase: np.ndarray
+    com: np.ndarray
+    ground: np.ndarray
+    soles: np.ndarray
+    held: np.ndarray
+    held_from: np.ndarray
+    feasible: np.ndarray
+
+
+def _hold_infeasible(res: AbtnResult, model: RobotModel, s: BalanceSettings, groups: np.ndarray) -> _Held:
+    """Step 6: infeasible frames hold the last balanced pose of their recording."""
+    q, after = res.q.copy(), res.after
+    out = _Held(q, after.margin.copy(), res.phase.copy(), after.com.copy(),
+                after.com_ref[:, :2].copy(), after.soles.copy(),
+                np.zeros(len(q), dtype=bool), np.full(len(q), -1, dtype=np.int64),
+                after.margin >= s.margin_m)
+    out.held[:] = ~out.feasible
+    if not out.held.any():
+        return out
+    src = _hold_sources(out.feasible, groups)
+    idx = np.flatnonzero(out.held & (src >= 0))
+    out.held_from[idx] = src[idx]
+    for arr in (out.q, out.margin, out.phase, out.com, out.ground, out.soles):
+        arr[idx] = arr[src[idx]]
+    none = np.flatnonzero(out.held & (src < 0))
+    if none.size:
+        z = abtn_matrix(np.zeros((1, len(NAO_JOINTS))), model, s, np.zeros(1))
+        zero = (z.q[0], z.after.margin[0], z.phase[0], z.after.com[0], z.after.com_ref[0, :2], z.after.soles[0])
+        for arr, val in zip((out.q, out.margin, out.phase, out.com, out.ground, out.soles), zero, strict=True):
+            arr[none] = val
+    return out
+
+
+def _stage_names(res: AbtnResult, held: np.ndarray) -> np.ndarray:
+    """The ``stage`` column: correction > roll (single support) > pitch stage > none."""
+    ps, rs = res.pitch_stage, res.roll_stage
+    stage = np.array(PITCH_STAGES, dtype=object)[np.where(ps < PitchStage.FAILED, ps, 0)]
+    stage[(res.phase != DOUBLE) & np.isin(rs, (RollStage.ANKLE_ROLL, RollStage.HIP_ROLL))] = "roll"
+    stage[res.corrected] = "correction"
+    stage[held] = "none"
+    return stage
+
+
+def _abtn_report(q_in: np.ndarray, res: AbtnResult, h: _Held, index: pd.Index) -> pd.DataFrame:
+    """``report_df`` of :func:`abtn_balance` (columns :data:`REPORT_COLUMNS`)."""
+    lift = foot_lift_heights(h.soles)
+    clearance = np.where(h.phase == LEFT, lift[:, 1], np.where(h.phase == RIGHT, lift[:, 0], np.nan))
+    leg_idx = [J[nm] for nm in LEG_JOINTS]
+    delta = h.q[:, leg_idx] - q_in[:, leg_idx]
+    names = np.array(PHASE_NAMES, dtype=object)
+    return pd.DataFrame(
+        {
+            "support": names[res.phase],
+            "support_hip_roll": names[res.ph_hip],
+            "support_feet": names[res.ph_feet],
+            "balance_leg_rad": q_in[:, J["LHipRoll"]] + q_in[:, J["RHipRoll"]],
+            "com_x": h.com[:, 0], "com_y": h.com[:, 1], "com_z": h.com[:, 2],
+            "com_ground_x_before": res.before.com_ref[:, 0],
+            "com_ground_y_before": res.before.com_ref[:, 1],
+            "com_ground_x": h.ground[:, 0], "com_ground_y": h.ground[:, 1],
+            "margin_before": res.before.margin,
+            "margin_after": h.margin,
+            "pitch_stage": np.array(PITCH_STAGES, dtype=object)[res.pitch_stage],
+            "roll_stage": np.array(ROLL_STAGES, dtype=object)[res.roll_stage],
+            "corrected": res.corrected & ~h.held,
+            "stage": _stage_names(res, h.held),
+            "feasible": h.feasible,
+            "held": h.held,
+            "held_from": h.held_from,
+            "swing_clearance_m": clearance,
+            **{f"delta_{nm}": delta[:, i] for i, nm in enumerate(LEG_JOINTS)},
+            "changed": _changed_strings(delta, LEG_JOINTS),
+        },
+        index=index,
+    )  # fmt: skip
+
+
+def abtn_balance(
     angles_df: pd.DataFrame,
     settings: BalanceSettings | None = None,
     model: RobotModel | None = None,
+    phase: np.ndarray | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Balance a NAO joint-angle trajectory with ABTN (Algorithms 1 and 2) plus an FK check.
 
@@ -350,6 +495,8 @@ def balance_trajectory(
         Default ``BalanceSettings()``.
     model : RobotModel, optional
         Default: ``robot_model(settings.robot_version)``.
+    phase : ndarray of int, shape (n,), optional
+        Support phase per row (e.g. from the human's contacts); default: ``support_rule``.
 
     Returns
     -------
@@ -357,29 +504,10 @@ def balance_trajectory(
         Same index; the passthrough columns, then all 24 ``NAO_JOINTS`` (float64 radians,
         ankles included, inside every limit, RHipYawPitch = LHipYawPitch).
     report_df : DataFrame
-        Same index, one row per frame:
-
-        * ``support`` ("double" | "left" | "right"; "left" = standing on the left foot),
-          ``support_hip_roll`` (the paper's rule alone), ``support_feet`` (foot heights),
-          ``balance_leg_rad`` (the paper's ``LHR − (−RHR)`` of the input);
-        * ``com_x, com_y, com_z``: CoM of the output pose, torso frame, metres;
-          ``com_ground_x, com_ground_y`` and ``*_before``: its ground projection in the
-          reference sole frame (stance sole; left sole in double support), after / before;
-        * ``margin_before``, ``margin_after``: signed distance to the support polygon's
-          edge, metres, positive inside (before: input pose, after: output pose);
-        * ``pitch_stage`` (ankle | knee | hip | failed), ``roll_stage`` (none | ankle_roll |
-          hip_roll | failed), ``corrected`` (the FK correction changed the frame),
-          ``stage``: the step that balanced the frame — ``correction`` if corrected, else
-          ``roll`` in single support when the roll stage met its range, else the pitch
-          stage that met RealZ, else ``none`` (no stage met its criterion; held frames
-          are ``none`` too);
-        * ``feasible`` (margin_after ≥ margin_m before holding), ``held`` (the pose is
-          another frame's), ``held_from`` (row position of the held pose, −1 when not
-          held or when the zero pose was used);
-        * ``swing_clearance_m``: in single support, the lowest point of the swing sole
-          above the stance sole's plane (negative = it would touch the ground), else NaN;
-        * ``delta_<joint>`` for the 12 leg joints (output − input, radians) and ``changed``
-          (comma-separated leg joints with a change above 1e-6 rad).
+        Same index, :data:`REPORT_COLUMNS` (docs/BALANCE.md, "ABTN report"): support
+        phases, CoM (torso frame) and ground projections (reference sole frame) before /
+        after, margins against ABTN's own phase's polygon, stages, ``feasible``, ``held``,
+        ``held_from``, ``swing_clearance_m``, leg-joint deltas and ``changed``.
 
     Raises
     ------
@@ -388,97 +516,37 @@ def balance_trajectory(
     """
     s = settings or BalanceSettings()
     model = model or robot_model(s.robot_version)
+    q_in = input_matrix(angles_df)
+    passthrough = [c for c in angles_df.columns if c not in NAO_JOINTS]
+    if len(q_in) == 0:
+        return _empty_outputs(angles_df, passthrough)
+    groups = recording_groups(angles_df)
+    res = abtn_matrix(q_in, model, s, groups, phase)
+    held = _hold_infeasible(res, model, s, groups)
+    balanced = pd.DataFrame(
+        {**{c: angles_df[c].array for c in passthrough},
+         **{nm: held.q[:, j] for j, nm in enumerate(NAO_JOINTS)}},
+        index=angles_df.index,
+    )  # fmt: skip
+    return balanced, _abtn_report(q_in, res, held, angles_df.index)
+
+
+def input_matrix(angles_df: pd.DataFrame) -> np.ndarray:
+    """The (n, 24) angle matrix of a frame table; an input with only RHipYawPitch uses it for both."""
     q_in = joint_matrix(angles_df)
     if "LHipYawPitch" not in angles_df.columns and "RHipYawPitch" in angles_df.columns:
         q_in[:, J["LHipYawPitch"]] = q_in[:, J["RHipYawPitch"]]
-    n = len(q_in)
-    passthrough = [c for c in angles_df.columns if c not in NAO_JOINTS]
-    if n == 0:
-        return _empty_outputs(angles_df, passthrough)
-    groups = (
-        pd.factorize(angles_df["recording_id"])[0]
-        if "recording_id" in angles_df.columns
-        else np.zeros(n, dtype=np.int64)
-    )
-    res = _balance_matrix(q_in, model, s, groups)
-    q, after, before, phase = res["q"], res["after"], res["before"], res["phase"]
-    margin_after = after["margin"].copy()
-    feasible = margin_after >= s.margin_m
-
-    # hold the last balanced pose where infeasible
-    held = ~feasible
-    held_from = np.full(n, -1, dtype=np.int64)
-    out_phase = phase.copy()
-    com_out, ground_out = after["com"].copy(), after["com_ref"][:, :2].copy()
-    soles_out = after["soles"].copy()
-    if held.any():
-        src = _hold_sources(feasible, groups)
-        take = held & (src >= 0)
-        idx = np.flatnonzero(take)
-        q[idx] = q[src[idx]]
-        held_from[idx] = src[idx]
-        for arr in (margin_after, out_phase, com_out, ground_out, soles_out):
-            arr[idx] = arr[src[idx]]
-        none = np.flatnonzero(held & (src < 0))
-        if none.size:
-            zero = _balance_matrix(np.zeros((1, len(NAO_JOINTS))), model, s, np.zeros(1))
-            q[none] = zero["q"][0]
-            margin_after[none] = zero["after"]["margin"][0]
-            out_phase[none] = zero["phase"][0]
-            com_out[none] = zero["after"]["com"][0]
-            ground_out[none] = zero["after"]["com_ref"][0, :2]
-            soles_out[none] = zero["after"]["soles"][0]
-
-    balanced = pd.DataFrame(
-        {
-            **{c: angles_df[c].array for c in passthrough},
-            **{nm: q[:, j] for j, nm in enumerate(NAO_JOINTS)},
-        },
-        index=angles_df.index,
-    )
-
-    lift = foot_lift_heights(soles_out)
-    clearance = np.where(
-        out_phase == LEFT, lift[:, 1], np.where(out_phase == RIGHT, lift[:, 0], np.nan)
-    )
-
-    ps, rs = res["pitch_stage"], res["roll_stage"]
-    stage = np.array(PITCH_STAGES, dtype=object)[np.where(ps < 4, ps, 0)]
-    stage[(phase != DOUBLE) & ((rs == 1) | (rs == 2))] = "roll"
-    stage[res["corrected"]] = "correction"
-    stage[held] = "none"
-    leg_idx = [J[nm] for nm in LEG_JOINTS]
-    delta = q[:, leg_idx] - q_in[:, leg_idx]
-    names = np.array(PHASE_NAMES, dtype=object)
-    report = pd.DataFrame(
-        {
-            "support": names[phase],
-            "support_hip_roll": names[res["ph_hip"]],
-            "support_feet": names[res["ph_feet"]],
-            "balance_leg_rad": q_in[:, J["LHipRoll"]] + q_in[:, J["RHipRoll"]],
-            "com_x": com_out[:, 0], "com_y": com_out[:, 1], "com_z": com_out[:, 2],
-            "com_ground_x_before": before["com_ref"][:, 0],
-            "com_ground_y_before": before["com_ref"][:, 1],
-            "com_ground_x": ground_out[:, 0], "com_ground_y": ground_out[:, 1],
-            "margin_before": before["margin"],
-            "margin_after": margin_after,
-            "pitch_stage": np.array(PITCH_STAGES, dtype=object)[ps],
-            "roll_stage": np.array(ROLL_STAGES, dtype=object)[rs],
-            "corrected": res["corrected"] & ~held,
-            "stage": stage,
-            "feasible": feasible,
-            "held": held,
-            "held_from": held_from,
-            "swing_clearance_m": clearance,
-            **{f"delta_{nm}": delta[:, i] for i, nm in enumerate(LEG_JOINTS)},
-            "changed": _changed_strings(delta, LEG_JOINTS),
-        },
-        index=angles_df.index,
-    )  # fmt: skip
-    return balanced, report
+    return q_in
 
 
-#: Columns of ``report_df`` in order (see :func:`balance_trajectory`).
+def recording_groups(angles_df: pd.DataFrame) -> np.ndarray:
+    """Integer recording code per row (0 for all rows without ``recording_id``)."""
+    if "recording_id" in angles_df.columns:
+        return pd.factorize(angles_df["recording_id"])[0]
+    return np.zeros(len(angles_df), dtype=np.int64)
+
+
+#: Columns of ABTN's ``report_df`` in order (see :func:`abtn_balance`).
 REPORT_COLUMNS: tuple[str, ...] = (
     "support", "support_hip_roll", "support_feet", "balance_leg_rad",
     "com_x", "com_y", "com_z", "com_ground_x_before", "com_ground_y_before",
@@ -489,7 +557,7 @@ REPORT_COLUMNS: tuple[str, ...] = (
 
 
 def _empty_outputs(
-    angles_df: pd.DataFrame, passthrough: list[str]
+    angles_df: pd.DataFrame, passthrough: list[str], columns: tuple[str, ...] = REPORT_COLUMNS
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     balanced = pd.concat(
         [
@@ -498,40 +566,5 @@ def _empty_outputs(
         ],
         axis=1,
     )
-    report = pd.DataFrame(
-        {c: pd.Series(dtype=object) for c in REPORT_COLUMNS}, index=angles_df.index
-    )
+    report = pd.DataFrame({c: pd.Series(dtype=object) for c in columns}, index=angles_df.index)
     return balanced, report
-
-
-def stability_summary(report_df: pd.DataFrame) -> dict[str, float | int]:
-    """Stability figures of one ABTN report (for the library and report stages).
-
-    Parameters
-    ----------
-    report_df : DataFrame
-        The ``report_df`` of :func:`balance_trajectory`.
-
-    Returns
-    -------
-    dict
-        ``n_frames``; ``min_margin_before_m``, ``min_margin_after_m`` (metres, NaN when
-        empty); ``fraction_inside_before``, ``fraction_inside_after`` (margin ≥ 0);
-        ``n_infeasible`` (frames flagged infeasible, i.e. held); ``fraction_single_support``;
-        ``n_corrected`` (frames the FK correction changed).
-    """
-    n = len(report_df)
-    mb = report_df["margin_before"].to_numpy(dtype=np.float64)
-    ma = report_df["margin_after"].to_numpy(dtype=np.float64)
-    return {
-        "n_frames": int(n),
-        "min_margin_before_m": float(mb.min()) if n else float("nan"),
-        "min_margin_after_m": float(ma.min()) if n else float("nan"),
-        "fraction_inside_before": float(np.mean(mb >= 0)) if n else float("nan"),
-        "fraction_inside_after": float(np.mean(ma >= 0)) if n else float("nan"),
-        "n_infeasible": int((~report_df["feasible"].astype(bool)).sum()),
-        "fraction_single_support": float(np.mean(report_df["support"] != "double"))
-        if n
-        else float("nan"),
-        "n_corrected": int(report_df["corrected"].astype(bool).sum()),
-    }

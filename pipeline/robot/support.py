@@ -19,13 +19,25 @@ wins when it finds a lifted foot; otherwise the paper's hip-roll rule decides.
 
 from __future__ import annotations
 
+from enum import IntEnum
+from typing import NamedTuple
+
 import numpy as np
 
 from pipeline.robot.angles import AnglesLike, J, joint_matrix
 from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
 from pipeline.robot.model import RobotModel, robot_model
 
-DOUBLE, LEFT, RIGHT = 0, 1, 2
+
+class Phase(IntEnum):
+    """Support phase codes: both feet down, standing on the left foot, on the right foot."""
+
+    DOUBLE = 0
+    LEFT = 1
+    RIGHT = 2
+
+
+DOUBLE, LEFT, RIGHT = Phase.DOUBLE, Phase.LEFT, Phase.RIGHT
 #: Phase code → name used in reports.
 PHASE_NAMES: tuple[str, str, str] = ("double", "left", "right")
 
@@ -391,7 +403,31 @@ def com_and_soles(q: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np.ndar
     return com_matrix(q, model), sole_transforms_matrix(q, model)
 
 
-def support_state(q: np.ndarray, phase: np.ndarray, model: RobotModel) -> dict[str, np.ndarray]:
+class SupportState(NamedTuple):
+    """CoM, ground projection, support polygon and margin of angle frames.
+
+    Attributes
+    ----------
+    com : ndarray, shape (n, 3)
+        Whole-body CoM, torso frame, metres.
+    soles : ndarray, shape (n, 2, 4, 4)
+    com_ref : ndarray, shape (n, 3)
+        CoM in the reference sole frame.
+    polygon : ndarray, shape (n, 20, 2)
+    centroid : ndarray, shape (n, 2)
+    margin : ndarray, shape (n,)
+        Metres, positive inside.
+    """
+
+    com: np.ndarray
+    soles: np.ndarray
+    com_ref: np.ndarray
+    polygon: np.ndarray
+    centroid: np.ndarray
+    margin: np.ndarray
+
+
+def support_state(q: np.ndarray, phase: np.ndarray, model: RobotModel) -> SupportState:
     """CoM, its ground projection, the support polygon and the margin for an angle matrix.
 
     Parameters
@@ -402,23 +438,16 @@ def support_state(q: np.ndarray, phase: np.ndarray, model: RobotModel) -> dict[s
 
     Returns
     -------
-    dict
-        ``com`` (n, 3) torso frame; ``soles`` (n, 2, 4, 4); ``com_ref`` (n, 3) CoM in the
-        reference sole frame; ``polygon`` (n, 20, 2); ``centroid`` (n, 2); ``margin``
-        (n,), metres, positive inside.
+    SupportState
     """
     com, soles = com_and_soles(q, model)
     ref = reference_soles(soles, phase)
     com_ref = points_in_frame(ref, com)
     poly = support_polygons(soles, phase)
-    return {
-        "com": com,
-        "soles": soles,
-        "com_ref": com_ref,
-        "polygon": poly,
-        "centroid": polygon_centroid(poly),
-        "margin": signed_distance_to_polygon(com_ref[:, :2], poly),
-    }
+    return SupportState(
+        com=com, soles=soles, com_ref=com_ref, polygon=poly, centroid=polygon_centroid(poly),
+        margin=signed_distance_to_polygon(com_ref[:, :2], poly),
+    )
 
 
 def stability_margin(
@@ -446,4 +475,4 @@ def stability_margin(
     q = joint_matrix(angles)
     if phase is None:
         phase = support_phase(q, threshold_deg, lift_threshold_m, model=model)
-    return support_state(q, np.asarray(phase), model)["margin"]
+    return support_state(q, np.asarray(phase), model).margin

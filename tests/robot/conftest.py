@@ -97,3 +97,27 @@ def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
     df.insert(0, "frame", np.arange(n))
     df.insert(0, "recording_id", recording_id)
     return df
+
+
+def synthetic_frames(motion_name: str, subject: int = 1, repetition: int = 1, seed: int = 0) -> pd.DataFrame:
+    """Mapped NAO angles of one clean synthetic recording with ground-truth foot contacts.
+
+    ``contact_left`` / ``contact_right`` (contract C1) come from the noise-free body: a
+    foot is down while its lowest point (ankle joint or heel) is within 1 cm of its lowest
+    height in the recording. Columns: recording_id, frame, time_s, motion, the 24 NAO
+    joints, contact_left, contact_right.
+    """
+    from pipeline.joints import KINECT_V2_JOINTS
+    from pipeline.preprocess.run import preprocess_recording
+    from pipeline.synth.generate import simulate_recording
+
+    sim = simulate_recording(seed, subject, motion_name, repetition, clean=True)
+    frames, _ = preprocess_recording(sim.recording)
+    frames = frames.copy()
+    frames["motion"] = motion_name
+    t = frames["time_s"].to_numpy(dtype=np.float64) + sim.time_s[0]
+    idx = np.clip(np.searchsorted(sim.time_s, t), 0, len(sim.time_s) - 1)
+    for col, joint, k in (("contact_left", "FootLeft", 0), ("contact_right", "FootRight", 1)):
+        low = np.minimum(sim.body.positions[:, KINECT_V2_JOINTS.index(joint), 2], sim.body.heels[:, k, 2])
+        frames[col] = (low - low.min() < 0.01)[idx]
+    return frames

@@ -16,7 +16,7 @@ from pipeline.errors import DataContractError
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
 from pipeline.robot import (
     REPORT_COLUMNS,
-    balance_trajectory,
+    abtn_balance,
     com_in_sole_frame,
     robot_model,
     sole_outline,
@@ -71,7 +71,7 @@ def _inside_by_pinocchio(pinocchio_nao, balanced: pd.DataFrame, foot: str) -> np
 @pytest.mark.parametrize("name", sorted(MOTIONS))
 def test_designed_motions_end_inside_the_support_polygon(name: str) -> None:
     raw = motion(61, recording_id=name, **MOTIONS[name])
-    balanced, report = balance_trajectory(raw)
+    balanced, report = abtn_balance(raw)
     assert list(report.columns) == list(REPORT_COLUMNS)
     assert list(balanced.columns) == ["recording_id", "frame", "time_s", *NAO_JOINTS]
     assert (balanced.index == raw.index).all() and (report.index == raw.index).all()
@@ -98,7 +98,7 @@ def test_designed_motions_end_inside_the_support_polygon(name: str) -> None:
 @pytest.mark.parametrize("name", ["abduct_right", "knee_raise_left", "pistol_left"])
 def test_single_support_outcome_by_pinocchio(pinocchio_nao, name: str) -> None:
     raw = motion(31, **MOTIONS[name])
-    balanced, report = balance_trajectory(raw)
+    balanced, report = abtn_balance(raw)
     stance = SINGLE[name]
     m = (report["support"] == stance).to_numpy()
     assert _inside_by_pinocchio(pinocchio_nao, balanced[m], stance).all()
@@ -107,7 +107,7 @@ def test_single_support_outcome_by_pinocchio(pinocchio_nao, name: str) -> None:
 
 def test_roll_control_leans_over_the_stance_foot_and_leaves_the_swing_leg_alone() -> None:
     raw = motion(41, **MOTIONS["knee_raise_left"])
-    balanced, report = balance_trajectory(raw)
+    balanced, report = abtn_balance(raw)
     single = (report["support"] == "right").to_numpy()
     # standing on the right foot: the body leans right, RAnkleRoll < 0 (mirror of eq. 17)
     assert (balanced.loc[single, "RAnkleRoll"] < -0.1).all()
@@ -123,7 +123,7 @@ def test_roll_control_leans_over_the_stance_foot_and_leaves_the_swing_leg_alone(
 
 def test_double_support_keeps_both_soles_parallel() -> None:
     raw = motion(31, **MOTIONS["bow"])
-    balanced, report = balance_trajectory(raw)
+    balanced, report = abtn_balance(raw)
     from pipeline.robot import sole_transforms
 
     soles = sole_transforms(balanced)
@@ -138,14 +138,14 @@ def test_knee_and_hip_stages_when_the_ankle_cannot_balance() -> None:
     for side in "LR":
         lim[f"{side}AnklePitch"] = (-0.05, 0.05)
     raw = motion(31, **MOTIONS["squat"])
-    _, report = balance_trajectory(raw, model=replace(MODEL, limits=MappingProxyType(lim)))
+    _, report = abtn_balance(raw, model=replace(MODEL, limits=MappingProxyType(lim)))
     assert set(report["pitch_stage"]) == {"ankle", "knee"}
     assert (report["margin_after"] >= 0).all()
     for side in "LR":
         lim[f"{side}KneePitch"] = (1.2, 2.11)
     tight = replace(MODEL, limits=MappingProxyType(lim))
     raw = motion(31, **MOTIONS["bow"])
-    balanced, report = balance_trajectory(raw, model=tight)
+    balanced, report = abtn_balance(raw, model=tight)
     assert {"knee", "hip"} <= set(report["pitch_stage"])
     assert (report["margin_after"] >= 0).all() and report["feasible"].all()
     # the stage that "succeeded" really has RealZ = CoM x over the ankles in [-3, 9] cm
@@ -161,7 +161,7 @@ def test_infeasible_frames_hold_the_last_balanced_pose_within_a_recording() -> N
     b = motion(21, recording_id="b", RHipRoll=-0.5)
     b = b.iloc[5:16].copy()  # starts and ends in single support: no feasible frame
     df = pd.concat([a, b], ignore_index=True)
-    balanced, report = balance_trajectory(df, settings)
+    balanced, report = abtn_balance(df, settings)
     ra, rb = report[df["recording_id"] == "a"], report[df["recording_id"] == "b"]
     assert (~ra["feasible"]).any() and ra["feasible"].iloc[0]
     assert (ra["held"] == ~ra["feasible"]).all()
@@ -174,12 +174,12 @@ def test_infeasible_frames_hold_the_last_balanced_pose_within_a_recording() -> N
         assert_allclose(q[i], q[src])
     # recording b has no feasible frame: the balanced zero pose, never a pose of "a"
     assert rb["held"].all() and (rb["held_from"] == -1).all()
-    zero, _ = balance_trajectory(
+    zero, _ = abtn_balance(
         pd.DataFrame(np.zeros((1, 24)), columns=list(NAO_JOINTS)), settings
     )
     assert_allclose(q[df["recording_id"] == "b"], np.repeat(_joints(zero), len(rb), axis=0))
     assert (report["margin_after"] >= settings.margin_m).all()
-    assert stability_summary(report)["n_infeasible"] == int((~report["feasible"]).sum())
+    assert stability_summary(report).n_infeasible == int((~report["feasible"]).sum())
 
 
 def test_random_configurations_never_fail() -> None:
@@ -187,7 +187,7 @@ def test_random_configurations_never_fail() -> None:
     q = random_angles(rng, 3000).astype(np.float32)
     df = pd.DataFrame(q, columns=list(NAO_JOINTS))
     df.insert(0, "recording_id", np.repeat(["x", "y", "z"], 1000))
-    balanced, report = balance_trajectory(df)
+    balanced, report = abtn_balance(df)
     assert_within_limits(balanced)
     assert not (report["feasible"] & (report["margin_after"] < 0)).any()
     assert (~report["feasible"]).mean() < 0.01
@@ -200,23 +200,23 @@ def test_random_configurations_never_fail() -> None:
 
 def test_settings_choices() -> None:
     raw = motion(31, **MOTIONS["knee_raise_left"])
-    _, paper = balance_trajectory(raw, BalanceSettings(support_rule="hip_roll"))
+    _, paper = abtn_balance(raw, BalanceSettings(support_rule="hip_roll"))
     assert (paper["support"] == "double").all()  # the paper's rule misses a knee raise
-    _, v4 = balance_trajectory(raw, BalanceSettings(robot_version="V4"))
-    _, v5 = balance_trajectory(raw)
+    _, v4 = abtn_balance(raw, BalanceSettings(robot_version="V4"))
+    _, v5 = abtn_balance(raw)
     assert not np.allclose(v4["com_z"], v5["com_z"])
     assert (v4["margin_after"] >= 0).all()
 
 
 def test_empty_and_bad_inputs() -> None:
     empty = motion(5).iloc[:0]
-    balanced, report = balance_trajectory(empty)
+    balanced, report = abtn_balance(empty)
     assert len(balanced) == 0 and list(report.columns) == list(REPORT_COLUMNS)
     assert list(balanced.columns) == ["recording_id", "frame", "time_s", *NAO_JOINTS]
     bad = motion(5)
     bad.loc[2, "LKneePitch"] = np.nan
     with pytest.raises(DataContractError, match="NaN"):
-        balance_trajectory(bad)
+        abtn_balance(bad)
 
 
 def test_stability_summary() -> None:
@@ -225,12 +225,14 @@ def test_stability_summary() -> None:
         "feasible": [True, True, False, True], "support": ["left", "double", "double", "right"],
         "corrected": [False, True, False, False],
     })  # fmt: skip
-    s = stability_summary(report)
+    s = stability_summary(report).as_dict()
+    zmp = {k: s.pop(k) for k in list(s) if "zmp" in k}
     assert s == {
         "n_frames": 4, "min_margin_before_m": -0.02, "min_margin_after_m": 0.005,
         "fraction_inside_before": 0.5, "fraction_inside_after": 1.0, "n_infeasible": 1,
         "fraction_single_support": 0.5, "n_corrected": 1,
     }  # fmt: skip
+    assert all(np.isnan(v) for v in zmp.values())  # no ZMP columns in this report
 
 
 def test_phase_debounce_reduces_flicker_from_noisy_hip_rolls() -> None:
@@ -242,7 +244,7 @@ def test_phase_debounce_reduces_flicker_from_noisy_hip_rolls() -> None:
     def switches(report: pd.DataFrame) -> int:
         return int((report["support"] != report["support"].shift()).iloc[1:].sum())
 
-    _, paper = balance_trajectory(raw, BalanceSettings(min_phase_frames=1))
-    _, calm = balance_trajectory(raw, BalanceSettings(min_phase_frames=5))
+    _, paper = abtn_balance(raw, BalanceSettings(min_phase_frames=1))
+    _, calm = abtn_balance(raw, BalanceSettings(min_phase_frames=5))
     assert switches(calm) < switches(paper)
     assert (calm["margin_after"] >= 0).all() and calm["feasible"].all()

@@ -17,7 +17,7 @@ def test_abtn_on_kg10_subset(kinder_gator_dir):
     from pipeline.ingest.label_sets import LABEL_SETS
     from pipeline.ingest.sources import read_recording_file
     from pipeline.preprocess.run import preprocess_recording
-    from pipeline.robot import balance_trajectory, stability_summary
+    from pipeline.robot import abtn_balance, stability_summary
 
     kg10 = LABEL_SETS["kg10"]
     files = sorted(
@@ -29,7 +29,7 @@ def test_abtn_on_kg10_subset(kinder_gator_dir):
     for f in files:
         rec = read_recording_file(f, "kinder-gator", IngestSettings())
         frames, _ = preprocess_recording(rec, PreprocessSettings())
-        balanced, report = balance_trajectory(frames)
+        balanced, report = abtn_balance(frames)
         assert len(balanced) == len(frames) and not balanced[list(NAO_V5_LIMITS)].isna().any().any()
         inside_or_flagged = (report["margin_after"] >= 0) | ~report["feasible"].astype(bool)
         assert inside_or_flagged.all(), f.name
@@ -37,6 +37,6 @@ def test_abtn_on_kg10_subset(kinder_gator_dir):
             v = balanced[joint].to_numpy()
             assert np.all(v >= lo - 1e-6) and np.all(v <= hi + 1e-6), (f.name, joint)
         s = stability_summary(report)
-        flagged[kg10[rec.motion]] = flagged.get(kg10[rec.motion], 0) + int(s["n_infeasible"])
+        flagged[kg10[rec.motion]] = flagged.get(kg10[rec.motion], 0) + int(s.n_infeasible)
     counts = pd.Series(flagged)
     assert counts.sum() <= 0.01 * 30 * 150  # rare: at most ~1 % of the frames

@@ -1,0 +1,278 @@
+"""The artefact catalogue: every file and folder the pipeline writes, and the shared schemas.
+
+One place names each artefact, so writers and readers cannot drift apart. Paths are
+functions of the dataset folders the settings give (``paths.processed_dir``,
+``paths.models_dir``, ``paths.reports_dir``)::
+
+    data/processed/<dataset>/          processed(settings, dataset) -> ProcessedLayout
+        recordings.parquet             ledger (one row per raw item)
+        items.json                     the raw items of the run
+        ingest_config.json / preprocess_config.json   effective settings
+        angles/dataset=/motion=/*.parquet     NAO angle store (pipeline.preprocess.store)
+        skeleton/dataset=/motion=/*.parquet   resampled Kinect positions
+        floors.parquet                 floor plane per recording
+        tensors.npz (+ .json)          zero-padded recogniser input
+        balanced.parquet, balance_frames.parquet, balance_recordings.parquet
+    models/<dataset>/<method>/         model file + model.json sidecar; predictions.csv
+    models/motion_library/<dataset>/   library.json, candidates.csv, one folder per motion
+    reports/                           index.html, report.md, metrics/, balance/, inputs/
+    reports/metrics/                   runs.csv, summary.csv, per_class.csv, history.csv,
+                                       experiments.csv, confusion.json (by_dataset/<name>/ too)
+
+The schemas are the column tuples of the tables whose writer and reader live in
+different modules (the metric tables: ``pipeline.recognition`` writes them,
+``pipeline.report.load`` reads them). This module imports nothing from the stages.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+# --------------------------------------------------------------------------- file names
+
+LEDGER_FILE = "recordings.parquet"
+ITEMS_FILE = "items.json"
+MANIFEST_FILE = "manifest.csv"
+INGEST_CONFIG_FILE = "ingest_config.json"
+ANGLES_DIR = "angles"
+SKELETON_DIR = "skeleton"
+FLOORS_FILE = "floors.parquet"
+TENSORS_FILE = "tensors.npz"
+RAW_TENSORS_FILE = "raw_tensors.npz"
+BALANCED_FILE = "balanced.parquet"
+BALANCE_FRAMES_FILE = "balance_frames.parquet"
+BALANCE_RECORDINGS_FILE = "balance_recordings.parquet"
+PREDICTIONS_FILE = "predictions.csv"
+MODEL_SIDECAR_FILE = "model.json"
+MOTION_LIBRARY_DIR = "motion_library"
+LIBRARY_FILE = "library.json"
+CANDIDATES_FILE = "candidates.csv"
+METRICS_DIR = "metrics"
+BY_DATASET_DIR = "by_dataset"
+RUNS_FILE = "runs.csv"
+SUMMARY_FILE = "summary.csv"
+PER_CLASS_FILE = "per_class.csv"
+HISTORY_FILE = "history.csv"
+EXPERIMENTS_FILE = "experiments.csv"
+CONFUSION_FILE = "confusion.json"
+#: The metric tables of one evaluation (merged over datasets by the train flow).
+METRIC_TABLE_FILES: tuple[str, ...] = (RUNS_FILE, SUMMARY_FILE, PER_CLASS_FILE, HISTORY_FILE, EXPERIMENTS_FILE)
+BALANCE_REPORT_DIR = "balance"
+BALANCE_SUMMARY_FILE = "balance_summary.csv"
+REPORT_INPUTS_DIR = "inputs"
+REPORT_HTML_FILE = "index.html"
+REPORT_MARKDOWN_FILE = "report.md"
+
+
+class _PathSettings(Protocol):
+    processed_dir: str
+    models_dir: str
+    reports_dir: str
+
+
+class _HasPaths(Protocol):
+    paths: _PathSettings
+
+
+# --------------------------------------------------------------------------- folders
+
+
+@dataclass(frozen=True)
+class ProcessedLayout:
+    """The artefacts of one processed dataset folder (``<processed>/<dataset>``)."""
+
+    root: Path
+
+    @property
+    def ledger(self) -> Path:
+        """``recordings.parquet``: one row per raw item (pipeline.ingest.ledger)."""
+        return self.root / LEDGER_FILE
+
+    @property
+    def items(self) -> Path:
+        """``items.json``: the raw items of the run."""
+        return self.root / ITEMS_FILE
+
+    @property
+    def angles(self) -> Path:
+        """``angles/``: the hive-partitioned NAO angle store."""
+        return self.root / ANGLES_DIR
+
+    @property
+    def skeleton(self) -> Path:
+        """``skeleton/``: resampled Kinect positions, partitioned like ``angles/``."""
+        return self.root / SKELETON_DIR
+
+    @property
+    def floors(self) -> Path:
+        """``floors.parquet``: the floor plane of each recording."""
+        return self.root / FLOORS_FILE
+
+    @property
+    def tensors(self) -> Path:
+        """``tensors.npz``: zero-padded recogniser input (sidecar ``tensors.json``)."""
+        return self.root / TENSORS_FILE
+
+    @property
+    def raw_tensors(self) -> Path:
+        """``raw_tensors.npz``: the tensors' raw material cache."""
+        return self.root / RAW_TENSORS_FILE
+
+    @property
+    def balanced(self) -> Path:
+        """``balanced.parquet``: balanced joint trajectories."""
+        return self.root / BALANCED_FILE
+
+    @property
+    def balance_frames(self) -> Path:
+        """``balance_frames.parquet``: per-frame balance report."""
+        return self.root / BALANCE_FRAMES_FILE
+
+    @property
+    def balance_recordings(self) -> Path:
+        """``balance_recordings.parquet``: per-recording balance summary."""
+        return self.root / BALANCE_RECORDINGS_FILE
+
+    def config(self, stage: str) -> Path:
+        """``<stage>_config.json``: the effective settings of a stage's run."""
+        return self.root / f"{stage}_config.json"
+
+
+@dataclass(frozen=True)
+class MetricsLayout:
+    """The metric tables of an evaluation (``reports/metrics`` or one ``by_dataset/<name>``)."""
+
+    root: Path
+
+    def table(self, name: str) -> Path:
+        """One of :data:`METRIC_TABLE_FILES` (or ``confusion.json``) in this folder."""
+        return self.root / name
+
+    @property
+    def runs(self) -> Path:
+        return self.root / RUNS_FILE
+
+    @property
+    def summary(self) -> Path:
+        return self.root / SUMMARY_FILE
+
+    @property
+    def per_class(self) -> Path:
+        return self.root / PER_CLASS_FILE
+
+    @property
+    def history(self) -> Path:
+        return self.root / HISTORY_FILE
+
+    @property
+    def experiments(self) -> Path:
+        return self.root / EXPERIMENTS_FILE
+
+    @property
+    def confusion(self) -> Path:
+        return self.root / CONFUSION_FILE
+
+    def by_dataset(self, dataset: str) -> MetricsLayout:
+        """The per-dataset folder the train flow writes before merging."""
+        return MetricsLayout(self.root / BY_DATASET_DIR / dataset)
+
+
+@dataclass(frozen=True)
+class ReportsLayout:
+    """The report folder (``paths.reports_dir``)."""
+
+    root: Path
+
+    @property
+    def metrics(self) -> MetricsLayout:
+        return MetricsLayout(self.root / METRICS_DIR)
+
+    @property
+    def balance_dir(self) -> Path:
+        """``balance/``: balance figures and the merged summary."""
+        return self.root / BALANCE_REPORT_DIR
+
+    @property
+    def balance_summary(self) -> Path:
+        return self.balance_dir / BALANCE_SUMMARY_FILE
+
+    @property
+    def inputs(self) -> Path:
+        """``inputs/``: the combined ledger the report reads."""
+        return self.root / REPORT_INPUTS_DIR
+
+    @property
+    def html(self) -> Path:
+        return self.root / REPORT_HTML_FILE
+
+    @property
+    def markdown(self) -> Path:
+        return self.root / REPORT_MARKDOWN_FILE
+
+
+def processed(settings: _HasPaths, dataset: str) -> ProcessedLayout:
+    """``<paths.processed_dir>/<dataset>``."""
+    return ProcessedLayout(Path(settings.paths.processed_dir) / dataset)
+
+
+def models_dir(settings: _HasPaths, dataset: str) -> Path:
+    """``<paths.models_dir>/<dataset>``: the final models (one folder per method) and predictions."""
+    return Path(settings.paths.models_dir) / dataset
+
+
+def predictions(models_root: str | Path) -> Path:
+    """``predictions.csv`` in a dataset's models folder."""
+    return Path(models_root) / PREDICTIONS_FILE
+
+
+def library_dir(settings: _HasPaths, dataset: str) -> Path:
+    """``<paths.models_dir>/motion_library/<dataset>``: the motion library of a dataset."""
+    return Path(settings.paths.models_dir) / MOTION_LIBRARY_DIR / dataset
+
+
+def reports(settings: _HasPaths) -> ReportsLayout:
+    """``<paths.reports_dir>``."""
+    return ReportsLayout(Path(settings.paths.reports_dir))
+
+
+# --------------------------------------------------------------------------- schemas
+
+#: Headline metrics, in display order (columns of ``runs.csv``; ``metric`` values of ``summary.csv``).
+METRIC_COLUMNS: tuple[str, ...] = (
+    "accuracy",
+    "precision_macro",
+    "sensitivity_macro",
+    "specificity_macro",
+    "f1_macro",
+)
+#: ``runs.csv``: one row per (dataset, method, split, seed).
+RUNS_COLUMNS: tuple[str, ...] = (
+    "dataset", "method", "split", "seed", *METRIC_COLUMNS, "n_train", "n_val", "n_test", "fit_seconds",
+)  # fmt: skip
+#: The ``runs.csv`` columns a reader needs (older files lack the counts).
+RUNS_REQUIRED: tuple[str, ...] = RUNS_COLUMNS[: 4 + len(METRIC_COLUMNS)]
+#: ``summary.csv``: mean and 95 % CI over seeds, one row per metric.
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "dataset", "method", "split", "metric", "mean", "ci95_low", "ci95_high", "n_seeds",
+)  # fmt: skip
+#: ``per_class.csv``.
+PER_CLASS_COLUMNS: tuple[str, ...] = (
+    "dataset", "method", "split", "seed", "class", "precision", "sensitivity", "specificity", "f1", "support",
+)  # fmt: skip
+#: ``history.csv``: the CNN's per-epoch curves (Fig. 8).
+HISTORY_COLUMNS: tuple[str, ...] = (
+    "dataset", "split", "seed", "epoch", "loss", "accuracy", "val_loss", "val_accuracy",
+)  # fmt: skip
+#: ``experiments.csv``: the Fig. 10 / Table VI one-factor experiments.
+EXPERIMENT_COLUMNS: tuple[str, ...] = (
+    "dataset", "experiment", "value", "seed", "train_accuracy", "val_accuracy", "test_accuracy", "epochs_run",
+)  # fmt: skip
+#: The ``experiments.csv`` columns a reader needs.
+EXPERIMENT_REQUIRED: tuple[str, ...] = EXPERIMENT_COLUMNS[:-1]
+#: ``balance/balance_summary.csv``: per (dataset, motion) balance figures.
+BALANCE_SUMMARY_COLUMNS: tuple[str, ...] = (
+    "dataset", "motion", "n_recordings", "n_frames", "n_infeasible", "min_margin_before_m",
+    "min_margin_after_m", "fraction_inside_before", "fraction_inside_after",
+)  # fmt: skip

@@ -1,0 +1,163 @@
+"""Whole-body leg inverse kinematics for the planned balance, vectorised over frames.
+
+Unknowns per frame: the five leg joints below HipYawPitch of the stance leg(s) —
+HipRoll, HipPitch, KneePitch, AnklePitch, AnkleRoll (HipYawPitch, arms and head stay as
+given). Constraints, with the full-body CoM (:func:`~pipeline.robot.kinematics.com_matrix`)
+and sole frames (:func:`~pipeline.robot.kinematics.sole_transforms_matrix`):
+
+* the CoM's ground projection, in the reference sole frame (the stance sole; the left
+  one in double support), equals a target (2 equations);
+* in double support the right sole's pose relative to the left sole equals the nominal
+  stance (same orientation, ``(0, −w, 0)``; 6 equations), so both soles are flat on the
+  floor and do not move relative to each other. The stance sole defines the floor, so
+  in single support it is flat by construction.
+
+Damped Gauss-Newton (Levenberg-Marquardt) on the weighted residuals plus a Tikhonov term
+``λ ||q − q_ref||²`` that keeps the solution near the reference (the human's angles, or
+a blended reference near phase changes): with the residuals weighted per millimetre and
+``λ`` = 1 rad⁻², the constraints are met to well under a millimetre and the reference
+only chooses within the remaining freedom. The Jacobian is by forward differences over
+the (up to) ten unknowns; joint limits (and the pitch-dependent ankle-roll table) are
+enforced after every step.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from pipeline.robot.abtn import enforce_limits
+from pipeline.robot.angles import J
+from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
+from pipeline.robot.model import RobotModel
+from pipeline.robot.support import (
+    DOUBLE,
+    LEFT,
+    RIGHT,
+    points_in_frame,
+    reference_soles,
+    relative_transform,
+)
+
+_LEG = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+#: Columns of the unknowns in the (n, 24) angle matrix: left leg then right leg.
+IK_COLUMNS: np.ndarray = np.array([J[f"{s}{j}"] for s in "LR" for j in _LEG])
+_FD = 1e-5  # rad, finite-difference step
+_MAX_STEP = 0.25  # rad, largest joint change per iteration
+_W_COM = 1000.0  # 1 / m: a residual of 1 mm weighs 1
+_W_POS = 1000.0  # 1 / m
+_W_ROT = 50.0  # 1 / rad: 1° of sole tilt weighs like 0.9 mm
+
+
+class IkResult(NamedTuple):
+    """Solved angles and what remains of the constraints.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n, 24), radians
+    com_error_m : ndarray, shape (n,)
+        Distance of the CoM's ground projection from its target, metres.
+    feet_error_m : ndarray, shape (n,)
+        Double support: position error of the right sole relative to the left (metres)
+        plus 0.05 m per radian of relative rotation; NaN in single support.
+    """
+
+    q: np.ndarray
+    com_error_m: np.ndarray
+    feet_error_m: np.ndarray
+
+
+def _residuals(
+    q: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, width: float, model: RobotModel
+) -> np.ndarray:
+    """Weighted residuals (n, 8): CoM xy, relative sole position (3), rotation (3)."""
+    com = com_matrix(q, model)
+    soles = sole_transforms_matrix(q, model)
+    c = points_in_frame(reference_soles(soles, phase), com)[:, :2] - target_ref
+    rel = relative_transform(soles[:, 0], soles[:, 1])
+    dp = rel[:, :3, 3] - np.array([0.0, -width, 0.0])
+    R = rel[:, :3, :3]
+    rot = 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
+    dbl = (phase == DOUBLE)[:, None]
+    return np.concatenate([_W_COM * c, np.where(dbl, _W_POS * dp, 0.0), np.where(dbl, _W_ROT * rot, 0.0)], 1)
+
+
+def _active(phase: np.ndarray) -> np.ndarray:
+    """Unknowns in play per frame, (n, 10) bool: both legs in double support, else the stance leg."""
+    left = np.isin(phase, (DOUBLE, LEFT))
+    right = np.isin(phase, (DOUBLE, RIGHT))
+    return np.concatenate([np.repeat(left[:, None], 5, 1), np.repeat(right[:, None], 5, 1)], 1)
+
+
+def _jacobian(q, phase, target_ref, width, model, r0):
+    n, k = len(q), len(IK_COLUMNS)
+    qp = np.repeat(q[:, None, :], k, axis=1)
+    qp[:, np.arange(k), IK_COLUMNS] += _FD
+    rp = _residuals(qp.reshape(n * k, -1), np.repeat(phase, k), np.repeat(target_ref, k, 0), width, model)
+    return (rp.reshape(n, k, -1) - r0[:, None, :]).transpose(0, 2, 1) / _FD
+
+
+def _gauss_newton_step(q, phase, target_ref, ref, model, width, regularisation):
+    """One damped Gauss-Newton step (n, 10) on the unknowns in play, clipped to ±_MAX_STEP."""
+    act = _active(phase)
+    r = _residuals(q, phase, target_ref, width, model)
+    jac = _jacobian(q, phase, target_ref, width, model, r) * act[:, None, :]
+    jt = np.swapaxes(jac, 1, 2)
+    lhs = jt @ jac + (regularisation + 1.0) * np.eye(len(IK_COLUMNS))
+    rhs = -(jt @ r[:, :, None])[:, :, 0] - regularisation * (q[:, IK_COLUMNS] - ref)
+    step = np.linalg.solve(lhs, (rhs * act)[:, :, None])[:, :, 0]
+    return np.clip(step, -_MAX_STEP, _MAX_STEP)
+
+
+def solve_legs(
+    q_ref: np.ndarray,
+    phase: np.ndarray,
+    target_ref: np.ndarray,
+    model: RobotModel,
+    width: float,
+    *,
+    iterations: int = 40,
+    regularisation: float = 1.0,
+    tolerance_rad: float = 1e-6,
+) -> IkResult:
+    """Leg angles that put the CoM on target and, in double support, the feet in stance.
+
+    Parameters
+    ----------
+    q_ref : ndarray, shape (n, 24), radians
+        Reference angles (start point and Tikhonov target); the non-leg joints, HipYawPitch
+        and the swing leg in single support are returned as given (limits applied).
+    phase : ndarray of int, shape (n,)
+        DOUBLE / LEFT / RIGHT.
+    target_ref : ndarray, shape (n, 2), metres
+        CoM ground-projection target in the reference sole frame (stance sole; left sole
+        in double support).
+    model : RobotModel
+    width : float
+        Nominal distance between the sole origins, metres.
+    iterations : int
+        Most Gauss-Newton iterations; a frame stops once its step is below ``tolerance_rad``.
+    regularisation : float
+        λ of the Tikhonov term, per rad² (the residuals are per mm).
+    tolerance_rad : float
+        Convergence threshold on the largest joint step.
+
+    Returns
+    -------
+    IkResult
+    """
+    q = enforce_limits(np.asarray(q_ref, dtype=np.float64), model)
+    ref = q[:, IK_COLUMNS].copy()
+    todo = np.arange(len(q))
+    for _ in range(iterations):
+        if todo.size == 0:
+            break
+        step = _gauss_newton_step(q[todo], phase[todo], target_ref[todo], ref[todo], model, width, regularisation)
+        q[todo[:, None], IK_COLUMNS] += step
+        q[todo] = enforce_limits(q[todo], model)
+        todo = todo[np.abs(step).max(axis=1) > tolerance_rad]
+    r = _residuals(q, phase, target_ref, width, model)
+    com_err = np.hypot(r[:, 0], r[:, 1]) / _W_COM
+    feet = np.linalg.norm(r[:, 2:5], axis=1) / _W_POS + 0.05 * np.linalg.norm(r[:, 5:8], axis=1) / _W_ROT
+    return IkResult(q, com_err, np.where(phase == DOUBLE, feet, np.nan))
