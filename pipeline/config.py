@@ -23,8 +23,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pipeline.errors import ConfigError
 from pipeline.options import (
     AnkleMode,
+    BalanceMethod,
     Device,
     DtwFeatureSet,
+    EndPose,
     ExperimentGrid,
     HipYawPitchMode,
     InferredRule,
@@ -112,6 +114,28 @@ class IngestSettings(_Section):
     #: Label set mapping raw motion names to classes (``pipeline.ingest.label_sets``,
     #: e.g. "kg10"); "" = every motion is its own class. Checked by the ingest stage.
     label_set: str = ""
+    #: Canonical manifests: the allowed motion labels; another label is quarantined
+    #: (``unknown_label``). Empty = any label.
+    classes: list[str] = Field(default_factory=list)
+    #: Accept manifest paths / files that resolve (links followed) outside the raw
+    #: folder (``--allow-outside-raw``); otherwise they are quarantined (``path_outside_raw``).
+    allow_outside_raw: bool = False
+    #: Longer files are sessions, not one motion (``too_long``; 20 min at 30 Hz).
+    max_frames: int = Field(36_000, ge=2)
+    #: At least this share of the mapping joints' samples must be tracked, not inferred
+    #: (``mostly_inferred``; real Kinect v2 data: ≥ 0.87).
+    min_tracked_share: float = Field(0.2, ge=0, le=1)
+    #: A frame step is "still" when no joint moves more than this (m); a skeleton still
+    #: for the whole file or longer than ``max_frozen_s`` is ``frozen`` (real data: never
+    #: 0.1 s still at 0.5 mm).
+    frozen_tol_m: float = Field(5e-4, ge=0)
+    max_frozen_s: float = Field(1.0, gt=0)
+    #: A tracked joint faster than this between frames is ``teleport`` (real Kinect v1
+    #: glitches reach 28 m/s, human limbs ~20 m/s).
+    max_joint_speed_m_s: float = Field(40.0, gt=0)
+    #: The torso may face away from the sensor this long in a row (and < 20 % of the
+    #: frames) before the file counts as left/right swapped part-way (``mirrored``).
+    max_facing_away_s: float = Field(1.5, gt=0)
 
     @model_validator(mode="after")
     def _ranges(self) -> IngestSettings:
@@ -212,6 +236,46 @@ class PreprocessSettings(_Section):
         return self
 
 
+class ContactsSettings(_Section):
+    """Per-frame foot contacts from the Kinect feet (pipeline.preprocess.contacts)."""
+
+    section_name: ClassVar[str] = "contacts"
+
+    #: A foot touches down when its lift above its resting height is below this, metres ...
+    height_on_m: float = Field(0.05, gt=0)
+    #: ... and lifts off when its lift exceeds this (Kinect foot joints err by ~5 cm), metres.
+    height_off_m: float = Field(0.08, gt=0)
+    #: Touch-down needs the foot slower than this, m/s ...
+    speed_on_mps: float = Field(0.3, gt=0)
+    #: ... and a foot faster than this is off the floor, m/s.
+    speed_off_mps: float = Field(0.8, gt=0)
+    #: Contact or swing phases shorter than this are merged into their neighbours, seconds.
+    min_phase_s: float = Field(0.1, ge=0)
+    #: Savitzky-Golay window (order 2) for foot positions and speeds, seconds.
+    smooth_s: float = Field(0.2, gt=0)
+    #: A hand or wrist closer than this to a foot makes its reading unreliable, metres.
+    hand_clearance_m: float = Field(0.2, ge=0)
+    #: A foot reading more than this below its resting height is a tracking error, metres.
+    max_sink_m: float = Field(0.05, gt=0)
+    #: The knee must be this fraction of the shank length above the ankle (else: collapsed leg).
+    min_shank_rise: float = Field(0.5, ge=0, le=1)
+    #: Share of the frames (the most upright) that define the body's up and resting heights.
+    upright_fraction: float = Field(0.3, gt=0, le=1)
+    #: Fitted floor: this percentile of the Foot joints' heights is the floor, %.
+    floor_percentile: float = Field(10.0, ge=0, le=100)
+    #: Floor-tilt fit: cell size, and the span the lowest foot samples must cover, metres.
+    floor_cell_m: float = Field(0.25, gt=0)
+    floor_min_extent_m: float = Field(0.5, gt=0)
+    #: Largest accepted tilt of the fitted floor from the body's up, degrees.
+    max_floor_tilt_deg: float = Field(20.0, ge=0, le=90)
+
+    @model_validator(mode="after")
+    def _hysteresis(self) -> ContactsSettings:
+        _require(self.height_on_m < self.height_off_m, "contacts.height_on_m must be < contacts.height_off_m")
+        _require(self.speed_on_mps < self.speed_off_mps, "contacts.speed_on_mps must be < contacts.speed_off_mps")
+        return self
+
+
 class TensorSettings(_Section):
     """Zero-padded (N, pad_length, n_features) tensors for the recognisers."""
 
@@ -284,10 +348,12 @@ class MLPSettings(_Section):
 
 
 class BalanceSettings(_Section):
-    """ABTN balance control (paper §3.2)."""
+    """Balance: the planned CoM trajectory (default) or ABTN (paper §3.2); docs/BALANCE.md."""
 
     section_name: ClassVar[str] = "balance"
 
+    #: "planned" (CoM plan from the support, min-jerk transfers, leg IK) or "abtn" (paper).
+    method: BalanceMethod = "planned"
     robot_version: RobotVersion = "V5"
     realz_min_m: float = -0.03
     realz_max_m: float = 0.09
@@ -298,9 +364,10 @@ class BalanceSettings(_Section):
     #: measured OUTWARD, metres (the sole less 2 cm each side; docs/BALANCE.md).
     realy_min_m: float = -0.018
     realy_max_m: float = 0.029
-    #: Support phase: "both" (a lifted foot by foot heights, else the paper's hip-roll
-    #: rule), "hip_roll" (the paper's rule only) or "feet" (foot heights only).
-    support_rule: SupportRule = "both"
+    #: Support phase: "contacts" (the human's contact_left/right columns; flight = double
+    #: support; without them foot heights), "both" (a lifted foot by foot heights, else the
+    #: paper's hip-roll rule), "hip_roll" (the paper's rule only) or "feet" (foot heights).
+    support_rule: SupportRule = "contacts"
     #: A sole more than this above the other sole's plane is lifted, metres.
     lift_threshold_m: float = Field(0.01, gt=0)
     #: Support-phase runs shorter than this many frames are merged away (1 = off, the
@@ -311,12 +378,43 @@ class BalanceSettings(_Section):
     iterations: int = Field(3, ge=1)
     #: Newton steps per level (ankles, then hips) of the final full-FK CoM correction.
     correction_steps: int = Field(4, ge=0)
+    #: Planned: duration of a minimum-jerk weight transfer onto / off the stance foot, s.
+    transfer_s: float = Field(0.6, gt=0)
+    #: Planned: the double-support CoM target stays this far inside the two-sole hull, m.
+    com_margin_m: float = Field(0.02, ge=0)
+    #: Planned: single-support runs shorter than this keep both feet down, s.
+    min_single_s: float = Field(0.2, ge=0)
+    #: Planned: double support kept at each recording's start and end (lead-in time), s.
+    min_lead_s: float = Field(0.3, ge=0)
+    #: Planned: Gaussian smoothing (sigma) of the motion's own CoM, s.
+    smooth_s: float = Field(0.1, ge=0)
+    #: Planned: most Gauss-Newton iterations of the leg IK per frame.
+    ik_iterations: int = Field(40, ge=1)
 
     @model_validator(mode="after")
     def _ranges(self) -> BalanceSettings:
         _require(self.realz_min_m < self.realz_max_m, "balance.realz_min_m must be < balance.realz_max_m")
         _require(self.realy_min_m < self.realy_max_m, "balance.realy_min_m must be < balance.realy_max_m")
         return self
+
+
+class RetimeSettings(_Section):
+    """NAO-feasible timing of every export (pipeline.library.retime; docs/LIBRARY.md)."""
+
+    section_name: ClassVar[str] = "retime"
+
+    #: Commanded joint speeds stay below this share of NAO's velocity limits.
+    velocity_safety: float = Field(0.8, gt=0, le=1)
+    #: Stated joint acceleration bound, rad/s², on the exported samples.
+    accel_limit_rad_s2: float = Field(30.0, gt=0)
+    #: Sample rate of the retimed trajectory, Hz.
+    rate_hz: float = Field(30.0, gt=0)
+    #: Shortest minimum-jerk lead-in from StandInit to the first frame, s.
+    min_lead_in_s: float = Field(1.0, ge=0)
+    #: After the motion: "return" to StandInit (minimum jerk) or "hold" the last pose.
+    end_pose: EndPose = "return"
+    #: Hold at the end (after the return), s.
+    end_hold_s: float = Field(0.5, ge=0)
 
 
 class LibrarySettings(_Section):
@@ -395,6 +493,9 @@ class PhysicsSettings(_Section):
     sample_seed: int = 0
     #: The library exports only exemplars that pass the physics check.
     gate_library: bool = True
+    #: Library: at most this many candidates per motion are simulated, best-ranked first
+    #: (0 = all eligible ones).
+    max_checks_per_motion: int = Field(8, ge=0)
 
 
 class FlowSettings(_Section):
@@ -418,12 +519,14 @@ class Settings(_Section):
     ingest: IngestSettings = Field(default_factory=IngestSettings)
     synth: SynthSettings = Field(default_factory=SynthSettings)
     preprocess: PreprocessSettings = Field(default_factory=PreprocessSettings)
+    contacts: ContactsSettings = Field(default_factory=ContactsSettings)
     tensors: TensorSettings = Field(default_factory=TensorSettings)
     training: TrainingSettings = Field(default_factory=TrainingSettings)
     hmm: HMMSettings = Field(default_factory=HMMSettings)
     mlp: MLPSettings = Field(default_factory=MLPSettings)
     balance: BalanceSettings = Field(default_factory=BalanceSettings)
     library: LibrarySettings = Field(default_factory=LibrarySettings)
+    retime: RetimeSettings = Field(default_factory=RetimeSettings)
     physics: PhysicsSettings = Field(default_factory=PhysicsSettings)
     flows: FlowSettings = Field(default_factory=FlowSettings)
 

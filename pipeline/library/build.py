@@ -30,7 +30,9 @@ from pipeline.library.exports import export_entry, library_trajectory, motion_sl
 from pipeline.library.fidelity import SimilarityFn, imitation_fidelity
 from pipeline.library.select import (
     candidate_pools,
+    exemplars_after_gate,
     exemplars_from_scores,
+    gate_candidates,
     score_candidates,
     selection_rule_text,
     selection_weights,
@@ -40,7 +42,16 @@ from pipeline.library.select import (
 #: with its settings bound).
 BalanceFn = Callable[[pd.DataFrame], tuple[pd.DataFrame, pd.DataFrame]]
 
-LIBRARY_FORMAT_VERSION = "1.0"
+#: ``trajectory_fn(balanced_one_recording_df) -> (traj_df, info)``: the exported trajectory
+#: (``pipeline.library.retime.playable_trajectory`` with its settings bound; ``info`` is a
+#: RetimeInfo or None).
+TrajectoryFn = Callable[[pd.DataFrame], tuple[pd.DataFrame, Any]]
+#: ``physics_fn(traj_df) -> verdict``: ``pipeline.physics.check_trajectory`` with its
+#: settings bound (an object with ``passed``, ``reason`` and ``summary()``, or a mapping
+#: with ``physics_passed`` / ``physics_reason``).
+PhysicsFn = Callable[[pd.DataFrame], Any]
+
+LIBRARY_FORMAT_VERSION = "1.1"
 
 #: The stability figures of a library entry (docs/CONTRACTS.md).
 STABILITY_KEYS: tuple[str, ...] = (
@@ -130,6 +141,52 @@ def default_balance_fn(settings: Settings) -> BalanceFn:
             "pass balance_fn= or balanced_by_recording="
         )
     return lambda angles: balance_trajectory(angles, settings.balance)
+
+
+def default_trajectory_fn(settings: Settings) -> TrajectoryFn:
+    """The retimed, StandInit-first export trajectory (``pipeline.library.retime``).
+
+    Falls back to the balanced frames at their own timing (:func:`library_trajectory`)
+    while the retiming stage is not importable.
+    """
+    try:
+        from pipeline.library.retime import playable_trajectory
+    except ImportError:
+        return lambda bal: (library_trajectory(bal), None)
+    return lambda bal: playable_trajectory(bal, settings)
+
+
+def default_physics_fn(settings: Settings) -> PhysicsFn:
+    """``pipeline.physics.check_trajectory`` bound to ``settings`` (imported lazily)."""
+    from pipeline.physics import check_trajectory
+
+    return lambda traj: check_trajectory(traj, settings)
+
+
+def verdict_row(verdict: Any) -> dict[str, Any]:
+    """Candidate-table columns of a physics verdict (``physics_passed``, ``physics_reason``, ...)."""
+    if isinstance(verdict, Mapping):
+        row = dict(verdict)
+    elif hasattr(verdict, "summary"):
+        row = dict(verdict.summary())
+    else:
+        row = {"physics_passed": bool(verdict.passed), "physics_reason": str(verdict.reason)}
+    row["physics_passed"] = bool(row["physics_passed"])
+    row["physics_reason"] = str(row.get("physics_reason", ""))
+    return row
+
+
+def _info_dict(info: Any) -> dict[str, Any] | None:
+    """A RetimeInfo (dataclass, NamedTuple or mapping) as a plain dict, or None."""
+    import dataclasses
+
+    if info is None:
+        return None
+    if dataclasses.is_dataclass(info):
+        return dataclasses.asdict(info)
+    if hasattr(info, "_asdict"):
+        return dict(info._asdict())
+    return dict(info) if isinstance(info, Mapping) else {"value": str(info)}
 
 
 def default_similarity_fn() -> SimilarityFn:
@@ -236,8 +293,10 @@ def build_library(
     positions_by_recording: Mapping[str, np.ndarray] | None = None,
     settings: Settings | None = None,
     balanced_by_recording: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None = None,
+    trajectory_fn: TrajectoryFn | None = None,
+    physics_fn: PhysicsFn | None = None,
 ) -> dict[str, Any]:
-    """Select, balance and export the best exemplar of every motion.
+    """Select, balance, physics-check and export the best exemplar of every motion.
 
     Parameters
     ----------
@@ -269,6 +328,15 @@ def build_library(
         ``settings.balance``; defaults when omitted.
     balanced_by_recording : mapping recording_id → (balanced_df, report_df), optional
         Precomputed ABTN results; ``balance_fn`` runs only for candidates not in it.
+    trajectory_fn : callable, optional
+        Balanced frames → exported trajectory (:data:`TrajectoryFn`); default
+        :func:`default_trajectory_fn` (retimed, StandInit first).
+    physics_fn : callable, optional
+        Exported trajectory → physics verdict (:data:`PhysicsFn`). With one, or with
+        ``settings.physics.gate_library`` (default :func:`default_physics_fn`), each motion
+        exports its best-ranked candidate that passes; a motion where none of the first
+        ``physics.max_checks_per_motion`` passes is listed under ``unavailable`` with the
+        reason instead of being exported.
 
     Returns
     -------
@@ -356,48 +424,29 @@ def build_library(
     scored = score_candidates(
         cands.drop(columns=["eligible_"]), lib, stability_scale_m=lib.stability_scale_m
     )
-    chosen = exemplars_from_scores(scored)
+    exports = _Exports(raw, balanced, trajectory_fn or default_trajectory_fn(settings))
+    if physics_fn is not None or settings.physics.gate_library:
+        check = physics_fn or default_physics_fn(settings)
+        scored = gate_candidates(
+            scored,
+            lambda rid: verdict_row(check(exports.trajectory(rid))),
+            settings.physics.max_checks_per_motion,
+        )
+        chosen, unavailable = exemplars_after_gate(scored)
+    else:
+        chosen, unavailable = (
+            exemplars_from_scores(scored),
+            pd.DataFrame(columns=["motion", "reason"]),
+        )
 
     if positions_by_recording is not None and similarity_fn is None:
         similarity_fn = default_similarity_fn()
     slugs = _unique_slugs(chosen["motion"].tolist())
-    entries = []
-    for _, row in chosen.iterrows():
-        rid, motion = row["recording_id"], row["motion"]
-        raw_angles, bal = raw[rid], balanced[rid]
-        times = bal["time_s"] if "time_s" in bal.columns else raw_angles.get("time_s")
-        traj = library_trajectory(bal, None if times is None else times.to_numpy())
-        positions = _lookup(positions_by_recording, rid)
-        # Fidelity of ABTN itself: raw mapped vs balanced angles (before the one-motor tie).
-        fidelity = imitation_fidelity(positions, raw_angles, bal, similarity_fn)
-        files = export_entry(
-            traj,
-            out,
-            slugs[motion],
-            lead_in_s=lib.lead_in_s,
-            metadata={"motion": motion, "recording_id": rid, "dataset": dataset},
-        )
-        subject = row["subject"] if "subject" in row.index else None
-        entries.append(
-            {
-                "motion": motion,
-                "recording_id": rid,
-                "subject": None if subject is None or pd.isna(subject) else str(subject),
-                "n_frames": int(len(traj)),
-                "duration_s": float(traj["time_s"].iloc[-1] - traj["time_s"].iloc[0]),
-                "score": {
-                    "total": row["score_total"],
-                    "confidence": row["score_confidence"],
-                    "typicality": row["score_typicality"],
-                    "stability": row["score_stability"],
-                },
-                "reason": row["reason"],
-                "stability": {k: figures[rid][k] for k in STABILITY_KEYS},
-                "fidelity": fidelity,
-                "files": files,
-            }
-        )
-
+    entries = [
+        _export_row(row, exports, figures, out, slugs[row["motion"]], dataset, lib.lead_in_s,
+                    _lookup(positions_by_recording, row["recording_id"]), similarity_fn)
+        for _, row in chosen.iterrows()
+    ]  # fmt: skip
     ordered = [c for c in CANDIDATE_COLUMNS if c in scored.columns]
     table = scored[ordered + [c for c in scored.columns if c not in ordered]]
     write_text_atomic(out / CANDIDATES_FILE, table.to_csv(index=False))
@@ -408,6 +457,71 @@ def build_library(
         "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "selection": {"weights": selection_weights(lib), "rule": selection_rule_text(lib)},
         "entries": [_json_entry(e) for e in entries],
+        "unavailable": [
+            {"motion": str(r["motion"]), "reason": str(r["reason"])}
+            for _, r in unavailable.iterrows()
+        ],
     }
     write_json_atomic(out / LIBRARY_FILE, library, allow_nan=False)
     return library
+
+
+class _Exports:
+    """The exported trajectory of each candidate, built once (retiming is not free)."""
+
+    def __init__(self, raw: Mapping[str, pd.DataFrame], balanced: Mapping[str, pd.DataFrame],
+                 trajectory_fn: TrajectoryFn) -> None:  # fmt: skip
+        self._raw, self._balanced, self._fn = raw, balanced, trajectory_fn
+        self._cache: dict[str, tuple[pd.DataFrame, Any]] = {}
+
+    def balanced(self, rid: str) -> pd.DataFrame:
+        bal, raw = self._balanced[rid], self._raw[rid]
+        if "time_s" not in bal.columns and "time_s" in raw.columns:
+            bal = bal.assign(time_s=raw["time_s"].to_numpy())
+        return bal
+
+    def get(self, rid: str) -> tuple[pd.DataFrame, Any]:
+        if rid not in self._cache:
+            self._cache[rid] = self._fn(self.balanced(rid))
+        return self._cache[rid]
+
+    def trajectory(self, rid: str) -> pd.DataFrame:
+        return self.get(rid)[0]
+
+
+def _export_row(row: pd.Series, exports: _Exports, figures: Mapping[str, Any], out: Path,
+                slug: str, dataset: str, lead_in_s: float, positions: Any,
+                similarity_fn: SimilarityFn | None) -> dict[str, Any]:  # fmt: skip
+    """Export one chosen candidate and describe it as a library.json entry."""
+    rid, motion = row["recording_id"], row["motion"]
+    traj, info = exports.get(rid)
+    traj = library_trajectory(traj)
+    # Fidelity of the balance itself: raw mapped vs balanced angles (before the one-motor tie).
+    fidelity = imitation_fidelity(
+        positions, exports._raw[rid], exports.balanced(rid), similarity_fn
+    )
+    files = export_entry(
+        traj, out, slug, lead_in_s=lead_in_s,
+        metadata={"motion": motion, "recording_id": rid, "dataset": dataset},
+    )  # fmt: skip
+    subject = row["subject"] if "subject" in row.index else None
+    physics = {k: row[k] for k in row.index if str(k).startswith("physics_")}
+    return {
+        "motion": motion,
+        "recording_id": rid,
+        "subject": None if subject is None or pd.isna(subject) else str(subject),
+        "n_frames": int(len(traj)),
+        "duration_s": float(traj["time_s"].iloc[-1] - traj["time_s"].iloc[0]),
+        "score": {
+            "total": row["score_total"],
+            "confidence": row["score_confidence"],
+            "typicality": row["score_typicality"],
+            "stability": row["score_stability"],
+        },
+        "reason": row["reason"],
+        "stability": {k: figures[rid][k] for k in STABILITY_KEYS},
+        "physics": {k: (None if v is pd.NA else v) for k, v in physics.items()} or None,
+        "timing": _info_dict(info),
+        "fidelity": fidelity,
+        "files": files,
+    }

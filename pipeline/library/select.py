@@ -17,7 +17,7 @@ recording id, so the choice is deterministic.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -339,6 +339,111 @@ def exemplars_from_scores(scored: pd.DataFrame) -> pd.DataFrame:
     if not rows:
         return scored.iloc[0:0].assign(n_candidates=[], n_recordings=[], reason=[])
     return pd.DataFrame(rows).reset_index(drop=True)
+
+
+#: ``check(recording_id) -> dict`` with at least ``physics_passed`` (bool) and
+#: ``physics_reason`` (str); other keys become candidate columns.
+CheckFn = Callable[[str], Mapping[str, Any]]
+
+#: Columns :func:`gate_candidates` adds.
+PHYSICS_COLUMNS: tuple[str, ...] = ("physics_checked", "physics_passed", "physics_reason")
+
+
+def gate_candidates(scored: pd.DataFrame, check: CheckFn, max_checks: int = 0) -> pd.DataFrame:
+    """Move each motion's choice to its best-ranked candidate that passes ``check``.
+
+    Parameters
+    ----------
+    scored : DataFrame
+        :func:`score_candidates` output.
+    check : callable
+        ``check(recording_id) -> {"physics_passed": bool, "physics_reason": str, ...}``,
+        called on a motion's eligible candidates in rank order until one passes.
+    max_checks : int
+        At most this many candidates checked per motion (0 = all eligible ones).
+
+    Returns
+    -------
+    DataFrame
+        ``scored`` plus :data:`PHYSICS_COLUMNS` (``physics_passed`` is NA where not
+        checked) and the check's other keys; ``selected`` is True only on the first
+        passing row of each motion (no row of a motion where none passed).
+    """
+    df = scored.copy()
+    df["physics_checked"] = False
+    df["physics_passed"] = pd.array([pd.NA] * len(df), dtype="boolean")
+    df["physics_reason"] = ""
+    df["selected"] = False
+    eligible = df[df["eligible"]]
+    for _motion, group in eligible.groupby("motion", sort=True):
+        order = group.sort_values("rank").index
+        for i in order[: max_checks or len(order)]:
+            result = dict(check(str(df.at[i, "recording_id"])))
+            df.at[i, "physics_checked"] = True
+            for key, value in result.items():
+                if key not in df.columns:
+                    df[key] = pd.Series([None] * len(df), index=df.index, dtype=object)
+                df.at[i, key] = value
+            if bool(result["physics_passed"]):
+                df.at[i, "selected"] = True
+                break
+    return df
+
+
+def _physics_note(best: pd.Series, failed: pd.DataFrame) -> str:
+    note = f"; passed the physics check ({best['physics_reason']})"
+    if len(failed):
+        first = failed.iloc[0]
+        note += (
+            f"; {len(failed)} better-ranked candidate{'s' if len(failed) > 1 else ''} failed it "
+            f"(rank 1 {first['recording_id']}: {first['physics_reason']})"
+        )
+    return note
+
+
+def exemplars_after_gate(gated: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Chosen exemplars and the motions without one, from :func:`gate_candidates` output.
+
+    Returns
+    -------
+    chosen : DataFrame
+        As :func:`exemplars_from_scores`, one row per motion with a passing candidate; its
+        ``reason`` adds the physics verdict and the better-ranked candidates that failed.
+    unavailable : DataFrame
+        One row per motion where no checked candidate passed: ``motion``,
+        ``n_candidates``, ``n_checked``, ``reason`` (the best-ranked failure).
+    """
+    chosen, missing = [], []
+    for motion, group in gated.groupby("motion", sort=True):
+        pool_rows = group[group["eligible"]].sort_values("rank")
+        checked = pool_rows[pool_rows["physics_checked"]]
+        pick = pool_rows[pool_rows["selected"]]
+        if len(pick):
+            best = pick.iloc[0].copy()
+            best["n_candidates"] = len(pool_rows)
+            best["n_recordings"] = len(group)
+            best["reason"] = selection_reason(best, pool_rows, str(best["pool"])) + _physics_note(
+                best, checked[checked["rank"] < best["rank"]]
+            )
+            chosen.append(best)
+            continue
+        first = checked.iloc[0] if len(checked) else None
+        missing.append({
+            "motion": motion,
+            "n_candidates": len(pool_rows),
+            "n_checked": len(checked),
+            "reason": (
+                f"no candidate passed the physics check ({len(checked)} of {len(pool_rows)} "
+                "checked, best-ranked first)"
+                + ("" if first is None else f"; rank 1 {first['recording_id']}: {first['physics_reason']}")
+            ),
+        })  # fmt: skip
+    cols = [*gated.columns, "n_candidates", "n_recordings", "reason"]
+    chosen_df = (
+        pd.DataFrame(chosen).reset_index(drop=True) if chosen else pd.DataFrame(columns=cols)
+    )
+    missing_df = pd.DataFrame(missing, columns=["motion", "n_candidates", "n_checked", "reason"])
+    return chosen_df, missing_df
 
 
 def selection_rule_text(settings: LibrarySettings) -> str:

@@ -62,6 +62,8 @@ class PhysicsParams:
     sample_per_motion: int = 3
     sample_seed: int = 0
     gate_library: bool = True
+    #: Library: at most this many candidates per motion are simulated, best-ranked first.
+    max_checks_per_motion: int = 8
 
     def validate(self) -> None:
         """Raise :class:`~pipeline.errors.ConfigError` on impossible values."""

@@ -87,6 +87,23 @@ def fake_balance(angles: pd.DataFrame):
     return out, report
 
 
+@pytest.fixture(autouse=True)
+def no_simulation(monkeypatch):
+    """These tests are about selection and exports: every candidate passes the physics
+    check and is exported at its own timing (the gate itself is tested below)."""
+    import pipeline.library.build as build
+
+    monkeypatch.setattr(
+        build, "default_physics_fn",
+        lambda settings: lambda traj: {"physics_passed": True, "physics_reason": "stub"},
+    )  # fmt: skip
+    monkeypatch.setattr(
+        build,
+        "default_trajectory_fn",
+        lambda settings: lambda bal: (build.library_trajectory(bal), None),
+    )
+
+
 def test_build_writes_the_contract(tmp_path, inputs):
     angles, cands = inputs
     lib = build_library(
@@ -94,14 +111,17 @@ def test_build_writes_the_contract(tmp_path, inputs):
     )
     on_disk = read_library(tmp_path / "library.json", check_files=True)
     assert on_disk == json.loads(json.dumps(lib))
-    assert tuple(lib) == LIBRARY_KEYS
+    assert set(LIBRARY_KEYS) <= set(lib) and set(lib) - set(LIBRARY_KEYS) == {"unavailable"}
     assert lib["dataset"] == "synthetic" and lib["synthetic"] is True
     assert lib["selection"]["weights"] == {"confidence": 0.4, "typicality": 0.3, "stability": 0.3}
     assert "exp(-d/s)" in lib["selection"]["rule"]
     by_motion = {e["motion"]: e for e in lib["entries"]}
     assert sorted(by_motion) == ["jumping jack", "wave"]
     for entry in lib["entries"]:
-        assert tuple(entry) == ENTRY_KEYS
+        assert set(ENTRY_KEYS) <= set(entry) and set(entry) - set(ENTRY_KEYS) == {
+            "physics",
+            "timing",
+        }
         for key, subkeys in ENTRY_SUBKEYS.items():
             assert tuple(entry[key]) == subkeys
 
@@ -242,3 +262,46 @@ def test_nan_angles_name_the_recording(tmp_path, inputs):
     angles["wave_s3"].loc[5, "LShoulderPitch"] = np.nan
     with pytest.raises(DataContractError, match="wave_s3"):
         build_library(angles, cands, tmp_path, dataset="d", synthetic=True, balance_fn=fake_balance)
+
+
+def test_physics_gate_skips_a_failing_candidate_and_says_so(tmp_path, inputs):
+    angles, cands = inputs
+    checked: list[int] = []
+
+    def physics(traj):  # wave_s1 (rank 1) and every jumping jack fail; wave_s3 passes
+        rid_len = len(traj)
+        checked.append(rid_len)
+        fails = rid_len in (len(angles["wave_s1"]), len(angles["jumping jack_s1"]),
+                            len(angles["jumping jack_s2"]))  # fmt: skip
+        return {"physics_passed": not fails,
+                "physics_reason": "fell at 50 N·m/rad after 1.00 s" if fails else "no fall",
+                "physics_falls": int(fails)}  # fmt: skip
+
+    lib = build_library(angles, cands, tmp_path, dataset="d", synthetic=True,
+                        balance_fn=fake_balance, physics_fn=physics)  # fmt: skip
+    assert [e["motion"] for e in lib["entries"]] == ["wave"]
+    entry = lib["entries"][0]
+    assert entry["recording_id"] == "wave_s3"
+    assert entry["physics"]["physics_passed"] is True
+    assert "1 better-ranked candidate failed it (rank 1 wave_s1: fell at 50" in entry["reason"]
+    assert [u["motion"] for u in lib["unavailable"]] == ["jumping jack"]
+    assert lib["unavailable"][0]["reason"].startswith(
+        "no candidate passed the physics check (2 of 2"
+    )
+    assert not (tmp_path / "jumping_jack").exists()
+    table = pd.read_csv(tmp_path / "candidates.csv")
+    wave = table[table["motion"] == "wave"].set_index("recording_id")
+    assert wave.loc["wave_s1", "physics_checked"] and not wave.loc["wave_s1", "selected"]
+    assert wave.loc["wave_s3", "selected"] and not wave.loc["wave_s4", "physics_checked"]
+    assert len(checked) == 4  # wave: s1, s3 (stops at the first pass); jumping jack: both
+    on_disk = json.loads((tmp_path / "library.json").read_text())
+    assert on_disk["unavailable"] == lib["unavailable"]
+
+
+def test_gate_off_exports_the_top_ranked(tmp_path, inputs):
+    angles, cands = inputs
+    settings = Settings()
+    settings.physics.gate_library = False
+    lib = build_library(angles, cands, tmp_path, dataset="d", synthetic=True,
+                        balance_fn=fake_balance, settings=settings)  # fmt: skip
+    assert len(lib["entries"]) == 2 and lib["unavailable"] == []

@@ -113,3 +113,33 @@ def test_real_abtn_library(tmp_path, corpus):
     assert 0.0 <= entry["fidelity"]["wbf_after"] <= 1.0
     motion = read_webots_motion(tmp_path / entry["files"]["webots"])
     assert len(motion) == entry["n_frames"]
+
+
+def test_real_physics_gate_skips_a_falling_candidate(tmp_path, corpus):
+    """The top-ranked candidate (the medoid) leans forward on straight knees and falls in
+    the simulation, so the library exports the next one and says why."""
+    pytest.importorskip("mujoco")
+    positions, angles, cands = corpus
+
+    def lean_medoid(df: pd.DataFrame):
+        out, report = identity_balance(df)
+        if df["recording_id"].iloc[0] == "raise_s2":
+            lean = np.minimum(np.arange(len(df)) / 20.0, 1.0) * 0.75
+            for s in "LR":
+                out[f"{s}HipPitch"] = out[f"{s}KneePitch"] = 0.0
+                out[f"{s}AnklePitch"] = lean
+        return out, report
+
+    settings = Settings()
+    settings.physics.stiffnesses = [50.0, 100.0]
+    lib = build_library(
+        angles, cands, tmp_path, dataset="synthetic", synthetic=True, balance_fn=lean_medoid,
+        settings=settings,
+    )  # fmt: skip
+    entry = lib["entries"][0]
+    assert entry["recording_id"] != "raise_s2"
+    assert entry["physics"]["physics_passed"] is True and entry["physics"]["physics_falls"] == 0
+    assert "rank 1 raise_s2: fell at 50 N·m/rad" in entry["reason"]
+    table = pd.read_csv(tmp_path / "candidates.csv").set_index("recording_id")
+    assert table.loc["raise_s2", "physics_checked"] and not table.loc["raise_s2", "selected"]
+    assert table.loc["raise_s2", "physics_falls"] >= 1

@@ -154,3 +154,38 @@ def test_without_correct_column_all_rows_compete():
     )
     best = select_exemplars(df.drop(columns=["correct"]), EQUAL).iloc[0]
     assert best["recording_id"] == "b" and best["pool"] == "all"
+
+
+def test_gate_candidates_walks_the_ranking_until_a_pass():
+    from pipeline.library.select import exemplars_after_gate, gate_candidates
+
+    scored = pd.DataFrame({
+        "motion": ["a", "a", "a", "b", "b"],
+        "recording_id": ["a1", "a2", "a3", "b1", "b2"],
+        "eligible": [True, True, True, True, False],
+        "pool": "correct",
+        "rank": [1, 2, 3, 1, 0],
+        "selected": [True, False, False, True, False],
+        "score_total": [0.9, 0.8, 0.7, 0.5, 0.4],
+        "score_confidence": 0.9, "score_typicality": 0.8, "score_stability": 0.7,
+        "min_margin_after_m": 0.02, "n_infeasible": 0,
+    })  # fmt: skip
+    calls = []
+
+    def check(rid):
+        calls.append(rid)
+        return {"physics_passed": rid == "a2", "physics_reason": f"verdict {rid}"}
+
+    gated = gate_candidates(scored, check, max_checks=0)
+    assert calls == ["a1", "a2", "b1"]  # stops at a's first pass; b2 is not eligible
+    assert gated.set_index("recording_id")["selected"].to_dict() == {
+        "a1": False, "a2": True, "a3": False, "b1": False, "b2": False,
+    }  # fmt: skip
+    chosen, unavailable = exemplars_after_gate(gated)
+    assert list(chosen["recording_id"]) == ["a2"]
+    assert "rank 1 a1: verdict a1" in chosen["reason"].iloc[0]
+    assert list(unavailable["motion"]) == ["b"]
+    assert unavailable["reason"].iloc[0].startswith("no candidate passed the physics check (1 of 1")
+    calls.clear()
+    gate_candidates(scored, check, max_checks=1)
+    assert calls == ["a1", "b1"]
