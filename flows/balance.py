@@ -17,6 +17,7 @@ import pandas as pd
 from prefect import flow, task
 
 from flows.common import say, task_runner_for
+from pipeline import layout
 from pipeline.atomic import write_with_atomic
 from pipeline.config import Settings
 
@@ -58,7 +59,7 @@ def balance_motion_task(processed_dir: str, recording_ids: list[str], settings: 
     """ABTN for one motion's recordings; returns the three tables (small: one motion)."""
     from pipeline.preprocess.store import read_angles
 
-    frames = read_angles(Path(processed_dir) / "angles", recording_ids=recording_ids)
+    frames = read_angles(layout.ProcessedLayout(Path(processed_dir)).angles, recording_ids=recording_ids)
     balanced, report, per_recording = balance_recordings(frames, settings)
     return {"balanced": balanced, "report": report, "per_recording": per_recording}
 
@@ -97,7 +98,7 @@ def _figures(processed: Path, balanced: pd.DataFrame, report: pd.DataFrame, per_
     if single.empty:
         return []
     rid = single.groupby("recording_id")["margin_before"].min().idxmin()
-    raw = read_angles(processed / "angles", recording_ids=[rid]).sort_values("frame").reset_index(drop=True)
+    raw = read_angles(layout.ProcessedLayout(processed).angles, recording_ids=[rid]).sort_values("frame").reset_index(drop=True)
     bal = balanced[balanced["recording_id"] == rid].reset_index(drop=True)
     rep = report[report["recording_id"] == rid].reset_index(drop=True)
     paths = [
@@ -113,7 +114,7 @@ def balance_flow(settings: Settings, dataset: str, processed_dir: str | None = N
     from pipeline.ingest.ledger import read_ledger
 
     processed = Path(processed_dir or Path(settings.paths.processed_dir) / dataset)
-    ledger = read_ledger(processed / "recordings.parquet")
+    ledger = read_ledger(layout.ProcessedLayout(processed).ledger)
     ok = ledger[ledger["status"] == "processed"]
     by_motion = {m: sorted(g["recording_id"]) for m, g in ok.groupby("motion", sort=True)}
     say(f"[balance] {dataset}: ABTN on {len(ok)} recordings ({len(by_motion)} motions)")
@@ -122,11 +123,12 @@ def balance_flow(settings: Settings, dataset: str, processed_dir: str | None = N
     balanced = pd.concat([p["balanced"] for p in parts.values()], ignore_index=True)
     report = pd.concat([p["report"] for p in parts.values()], ignore_index=True)
     per_rec = pd.concat([p["per_recording"] for p in parts.values()], ignore_index=True)
-    _write_parquet(balanced, processed / "balanced.parquet")
-    _write_parquet(report, processed / "balance_frames.parquet")
-    _write_parquet(per_rec, processed / "balance_recordings.parquet")
+    where = layout.ProcessedLayout(processed)
+    _write_parquet(balanced, where.balanced)
+    _write_parquet(report, where.balance_frames)
+    _write_parquet(per_rec, where.balance_recordings)
     summary = summarise_by_motion(per_rec, report, dataset)
-    out_dir = Path(settings.paths.reports_dir) / "balance"
+    out_dir = layout.reports(settings).balance_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     merged_path = out_dir / "balance_summary.csv"
     if merged_path.is_file():

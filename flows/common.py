@@ -57,18 +57,10 @@ def batched(items: Sequence[T], size: int) -> Iterator[list[T]]:
 
 
 def dataset_name_for(source: str, raw_dir: str | Path, label_set: str | None) -> str:
-    """The short dataset name used in output folders and metric tables.
+    """The short dataset name of a raw folder (:func:`pipeline.ingest.sources.dataset_name`)."""
+    from pipeline.ingest.sources import dataset_name
 
-    ``synthetic`` for the generated corpus, ``kg10`` for Kinder-Gator with the KG-10
-    label set, otherwise the source name (``kinder-gator``, ``utkinect``, ``irds``) or,
-    for other canonical data, the raw folder's name.
-    """
-    if label_set:
-        return label_set
-    if source == "canonical":
-        name = Path(raw_dir).resolve().name
-        return "synthetic" if name in ("synthetic", "raw") else name
-    return source
+    return dataset_name(source, raw_dir, label_set)
 
 
 def stable_hash(*parts: Any) -> str:

@@ -18,6 +18,7 @@ from flows.library import library_flow
 from flows.preprocess import preprocess_flow
 from flows.report import report_flow
 from flows.train import train_flow
+from pipeline import layout
 from pipeline.config import Settings
 
 
@@ -33,7 +34,7 @@ def ensure_default_corpus(settings: Settings) -> str:
     """Generate the synthetic corpus when the raw folder is empty; return the raw dir to use."""
     raw = Path(settings.paths.raw_dir)
     synth_dir = Path(settings.synth.out_dir)
-    if (synth_dir / "manifest.csv").is_file():
+    if (synth_dir / layout.MANIFEST_FILE).is_file():
         return str(synth_dir)
     if raw_dir_is_empty(raw):
         from pipeline.synth import write_corpus_from_settings

@@ -13,6 +13,7 @@ from typing import Any
 from prefect import flow, task
 
 from flows.common import Progress, batched, say, task_runner_for
+from pipeline import layout
 from pipeline.config import Settings, write_effective_config
 
 
@@ -35,7 +36,7 @@ def ingest_flow(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    write_effective_config(settings, out, "ingest_config.json")
+    write_effective_config(settings, out, layout.INGEST_CONFIG_FILE)
     items, rows = discover(source, raw_dir, settings.ingest, label_set=label_set)
     batches = list(batched(items, settings.preprocess.batch_size))
     say(f"[ingest] {len(items)} items from {raw_dir} ({source}) in {len(batches)} batches")
@@ -44,7 +45,7 @@ def ingest_flow(
     for fut in futures:
         rows.extend(fut.result())
         progress.step()
-    path = write_ledger(rows, out / "recordings.parquet")
+    path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
     counts = ledger_counts(ledger_frame(rows))
     say(f"[ingest] {counts}")
     return {"ledger": str(path), "counts": counts}

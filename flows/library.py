@@ -18,14 +18,16 @@ import pandas as pd
 from prefect import flow, task
 
 from flows.common import say
-from flows.preprocess import ITEMS_FILE, read_items
+from pipeline import layout
 from pipeline.config import Settings
 from pipeline.errors import DataContractError
+from pipeline.ingest.sources import read_items
+from pipeline.layout import ITEMS_FILE
 
 
 def library_dir_for(settings: Settings, dataset: str) -> Path:
     """Where a dataset's motion library lives."""
-    return Path(settings.paths.models_dir) / "motion_library" / dataset
+    return layout.library_dir(settings, dataset)
 
 
 class LazyPositions(Mapping[str, np.ndarray]):
@@ -93,15 +95,15 @@ def build_library_task(settings: Settings, dataset: str, processed_dir: str, mod
     from pipeline.preprocess.store import read_angles
 
     processed = Path(processed_dir)
-    pred_path = Path(models_dir) / "predictions.csv"
+    pred_path = layout.predictions(models_dir)
     if not pred_path.is_file():
         raise DataContractError(f"{pred_path} not found: run the train flow first")
-    ledger = read_ledger(processed / "recordings.parquet")
+    ledger = read_ledger(layout.ProcessedLayout(processed).ledger)
     candidates = library_candidates(pd.read_csv(pred_path), ledger)
-    frames = read_angles(processed / "angles", recording_ids=list(candidates["recording_id"]))
+    frames = read_angles(layout.ProcessedLayout(processed).angles, recording_ids=list(candidates["recording_id"]))
     angles = {rid: g.sort_values("frame").reset_index(drop=True) for rid, g in frames.groupby("recording_id")}
     balanced_by_recording: dict[str, tuple[pd.DataFrame, pd.DataFrame]] = {}
-    bal_path, rep_path = processed / "balanced.parquet", processed / "balance_frames.parquet"
+    bal_path, rep_path = layout.ProcessedLayout(processed).balanced, layout.ProcessedLayout(processed).balance_frames
     if bal_path.is_file() and rep_path.is_file():
         bal, rep = pd.read_parquet(bal_path), pd.read_parquet(rep_path)
         rep_groups = dict(list(rep.groupby("recording_id")))

@@ -146,7 +146,7 @@ def preprocess_flow(
     dataset = dataset_name_for(source, raw_dir, label_set)
     out = Path(processed_dir or Path(settings.paths.processed_dir) / dataset)
     out.mkdir(parents=True, exist_ok=True)
-    angles_dir = out / "angles"
+    angles_dir = layout.ProcessedLayout(out).angles
     write_effective_config(settings, out)
 
     items, early_rows = discover(source, raw_dir, settings.ingest, label_set=label_set)
@@ -169,7 +169,7 @@ def preprocess_flow(
         parts.update(result["parts"])
         progress.step(note="(cached)" if fut.state.name == "Cached" else "")
     removed = _remove_stale_parts(angles_dir, parts) if angles_dir.exists() else 0
-    ledger_path = write_ledger(rows, out / "recordings.parquet")
+    ledger_path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
     counts = ledger_counts(pd.DataFrame(rows))
     summary: dict[str, Any] = {
         "dataset": dataset,

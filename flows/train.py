@@ -8,25 +8,24 @@ cross-dataset tables in ``reports/metrics/`` that the report reads. The final mo
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
 from prefect import flow, task
 
 from flows.common import say, task_runner_for
-from pipeline.atomic import write_json_atomic, write_with_atomic
+from pipeline import layout
 from pipeline.config import Settings, write_effective_config
 from pipeline.errors import DataContractError
+from pipeline.metric_tables import merge_metric_tables
 
-METRIC_TABLES = ("runs.csv", "summary.csv", "per_class.csv", "history.csv", "experiments.csv")
+METRIC_TABLES = layout.METRIC_TABLE_FILES
 
 
 def _load_tensors(processed_dir: str):
     from pipeline.preprocess.tensors import load_tensors
 
-    path = Path(processed_dir) / "tensors.npz"
+    path = layout.ProcessedLayout(Path(processed_dir)).tensors
     if not path.is_file():
         raise DataContractError(f"{path} not found: run the preprocess flow first")
     return load_tensors(path)
@@ -61,41 +60,15 @@ def experiments_task(processed_dir: str, settings: Settings, out_dir: str, datas
     return str(run_experiments(ds, settings, out_dir, dataset, progress=say)["path"])
 
 
-def merge_metric_tables(metrics_dir: str | Path) -> list[Path]:
-    """Concatenate ``by_dataset/*/<table>`` into ``metrics_dir/<table>`` (atomic).
-
-    Returns the merged files written.
-    """
-    metrics_dir = Path(metrics_dir)
-    written = []
-    per_dataset = sorted(p for p in (metrics_dir / "by_dataset").glob("*") if p.is_dir())
-    for table in METRIC_TABLES:
-        frames = [pd.read_csv(d / table) for d in per_dataset if (d / table).is_file()]
-        target = metrics_dir / table
-        if frames:
-            merged = pd.concat(frames, ignore_index=True)
-            written.append(write_with_atomic(target, lambda tmp, m=merged: m.to_csv(tmp, index=False), suffix=".csv"))
-        elif target.exists():
-            target.unlink()
-    confusion: dict[str, Any] = {}
-    for d in per_dataset:
-        path = d / "confusion.json"
-        if path.is_file():
-            confusion.update(json.loads(path.read_text()))
-    if confusion:
-        written.append(write_json_atomic(metrics_dir / "confusion.json", confusion))
-    return written
-
-
 @flow(name="train", log_prints=False, validate_parameters=False)
 def train_flow(settings: Settings, dataset: str, processed_dir: str | None = None) -> dict[str, Any]:
     """Evaluate CNN / HMM / MLP, train the final models and (optionally) run the experiments."""
-    processed = processed_dir or str(Path(settings.paths.processed_dir) / dataset)
-    metrics_dir = Path(settings.paths.reports_dir) / "metrics"
-    out_dir = metrics_dir / "by_dataset" / dataset
+    processed = processed_dir or str(layout.processed(settings, dataset).root)
+    metrics = layout.reports(settings).metrics
+    metrics_dir, out_dir = metrics.root, metrics.by_dataset(dataset).root
     out_dir.mkdir(parents=True, exist_ok=True)
     write_effective_config(settings, out_dir)
-    models_dir = Path(settings.paths.models_dir) / dataset
+    models_dir = layout.models_dir(settings, dataset)
     say(f"[train] {dataset}: evaluating cnn, hmm, mlp on splits {settings.training.splits} × seeds {settings.training.seeds}")
     evaluation = evaluate_task(processed, settings, str(out_dir), dataset)
     say(f"[train] {dataset}: training the final models → {models_dir}")

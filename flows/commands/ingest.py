@@ -12,12 +12,13 @@ import sys
 import time
 from pathlib import Path
 
+from pipeline import layout
 from pipeline.config import load_settings, write_effective_config
 from pipeline.ingest.label_sets import LABEL_SETS
 from pipeline.ingest.ledger import format_counts, ledger_counts, write_ledger
 from pipeline.ingest.sources import SOURCES, ingest_directory
 
-LEDGER_NAME = "recordings.parquet"
+LEDGER_NAME = layout.LEDGER_FILE
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -77,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         progress=_progress_printer(args.quiet),
     )  # fmt: skip
     ledger_path = write_ledger(ledger, out_dir / LEDGER_NAME)
-    write_effective_config(settings, out_dir, name="ingest_config.json")
+    write_effective_config(settings, out_dir, name=layout.INGEST_CONFIG_FILE)
     counts = ledger_counts(ledger)
     print(format_counts(counts))
     print(f"ledger: {ledger_path} ({time.monotonic() - started:.1f} s)")

@@ -23,15 +23,21 @@ import pandas as pd
 
 from pipeline.atomic import write_with_atomic
 from pipeline.errors import InputFileError
-from pipeline.ingest.rawfile import RawText, read_raw_text
-from pipeline.ingest.tables import check_columns, numeric_block, parse_csv_text
-from pipeline.joints import INFERRED, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
+from pipeline.ingest.rawfile import RawText, check_line_count, read_raw_text
+from pipeline.ingest.tables import PARTIAL_ROWS_KEY, check_columns, numeric_block, parse_csv_text
+from pipeline.joints import INFERRED, JOINT_INDEX, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
 from pipeline.layout import MANIFEST_FILE
 from pipeline.recording import Recording
 
 MANIFEST_COLUMNS: tuple[str, ...] = (
     "recording_id", "path", "dataset", "subject", "motion", "repetition", "source",
 )  # fmt: skip
+#: Values of the optional ``sensor`` manifest column ("" = detect from the file).
+SENSORS: tuple[str, ...] = ("kinect_v1", "kinect_v2")
+#: Kinect v2 joints a Kinect v1 sensor does not have: a canonical file in which none
+#: of them is ever tracked was made from a v1 recording.
+V2_ONLY_JOINTS: tuple[str, ...] = ("Neck", "HandTipLeft", "HandTipRight", "ThumbLeft", "ThumbRight")
+_V2_ONLY_IDX = np.array([KINECT_V2_JOINTS.index(j) for j in V2_ONLY_JOINTS])
 
 
 def canonical_columns() -> list[str]:
@@ -50,6 +56,10 @@ def coordinate_columns() -> list[str]:
 def state_columns() -> list[str]:
     """``<Joint>_state`` for the 25 joints, in order."""
     return [f"{j}_state" for j in KINECT_V2_JOINTS]
+
+
+#: The order :func:`recording_from_text` reads the columns in: time, coordinates, states.
+_READ_ORDER: tuple[str, ...] = ("time_s", *coordinate_columns(), *state_columns())
 
 
 def looks_canonical(header_line: str) -> bool:
@@ -125,13 +135,53 @@ def write_recordings(recs: Sequence[Recording], out_dir: str | Path, subdir: str
     return write_manifest(rows, out_dir / MANIFEST_FILE)
 
 
-def recording_from_text(raw: RawText, **metadata) -> Recording:
+def detect_kinect_version(states: np.ndarray, sensor: str = "") -> int:
+    """The Kinect version a canonical file was recorded with.
+
+    Parameters
+    ----------
+    states : ndarray, shape (n_frames, 25), int
+        Tracking states.
+    sensor : str
+        The manifest's ``sensor`` (``"kinect_v1"``, ``"kinect_v2"``, or "" to detect).
+
+    Returns
+    -------
+    int
+        1 when ``sensor`` says so, or (undeclared) when none of ``V2_ONLY_JOINTS``
+        is ever tracked or inferred; else 2.
+    """
+    if sensor:
+        return 1 if sensor == "kinect_v1" else 2
+    return 1 if bool((states[:, _V2_ONLY_IDX] == NOT_TRACKED).all()) else 2
+
+
+def as_kinect_v1(positions: np.ndarray, states: np.ndarray) -> None:
+    """Fill ``Neck`` from ``SpineShoulder`` (v1 ``ShoulderCenter``) in place, as the v1 adapters do.
+
+    Only frames where the file's own Neck is not tracked are filled.
+    """
+    neck, top = JOINT_INDEX["Neck"], JOINT_INDEX["SpineShoulder"]
+    fill = states[:, neck] == NOT_TRACKED
+    positions[fill, neck] = positions[fill, top]
+    states[fill, neck] = states[fill, top]
+
+
+def recording_from_text(
+    raw: RawText, sensor: str = "", max_frames: int | None = None, **metadata
+) -> Recording:
     """Parse a canonical CSV already read by :func:`~pipeline.ingest.rawfile.read_raw_text`.
 
     Parameters
     ----------
     raw : RawText
         The file's text and hash.
+    sensor : str
+        ``"kinect_v1"``, ``"kinect_v2"`` or "" (detect: see :func:`detect_kinect_version`).
+        A v1 file gets ``kinect_version`` 1 (the v1 pelvis frame downstream) and
+        its Neck filled from SpineShoulder.
+    max_frames : int, optional
+        Refuse longer files before parsing (``too_long``).
     **metadata
         ``Recording`` fields (``recording_id``, ``dataset``, ``subject``, ...).
 
@@ -139,7 +189,8 @@ def recording_from_text(raw: RawText, **metadata) -> Recording:
     -------
     Recording
         ``positions`` (n_frames, 25, 3) metres, NaN where state 0; ``states``
-        (n_frames, 25) int8; ``extra["n_frames_raw"]`` the data row count.
+        (n_frames, 25) int8; ``extra["n_frames_raw"]`` the data row count,
+        ``extra["n_partial_rows_dropped"]`` (0 or 1), ``extra["sensor"]``.
 
     Raises
     ------
@@ -147,12 +198,13 @@ def recording_from_text(raw: RawText, **metadata) -> Recording:
         ``malformed``, ``header_only``, ``bad_columns``, ``non_numeric``, ``bad_state``.
     """
     path = raw.path
+    check_line_count(raw, max_frames)
     frame = parse_csv_text(raw.text, path)
     check_columns(frame, path, canonical_columns())
-    time_s = numeric_block(frame, ["time_s"], path)[:, 0]
-    coords = numeric_block(frame, coordinate_columns(), path)
-    states_f = numeric_block(frame, state_columns(), path)
-    n = len(frame)
+    block = numeric_block(frame, list(_READ_ORDER), path)
+    n_partial = int(frame.attrs.get(PARTIAL_ROWS_KEY, 0))
+    n, n_c = block.shape[0], 3 * len(KINECT_V2_JOINTS)
+    time_s, coords, states_f = block[:, 0], block[:, 1 : 1 + n_c], block[:, 1 + n_c :]
 
     bad = ~np.isin(states_f, (NOT_TRACKED, INFERRED, TRACKED))
     if bad.any():
@@ -168,17 +220,22 @@ def recording_from_text(raw: RawText, **metadata) -> Recording:
     states = states_f.astype(np.int8)
     positions = coords.reshape(n, len(KINECT_V2_JOINTS), 3)
     positions[states == NOT_TRACKED] = np.nan
+    version = detect_kinect_version(states, sensor)
+    if version == 1:
+        as_kinect_v1(positions, states)
     metadata.setdefault("recording_id", path.stem)
     metadata.setdefault("source", "canonical")
     extra = dict(metadata.pop("extra", {}) or {})
     extra.setdefault("n_frames_raw", n)
+    extra["n_partial_rows_dropped"] = int(n_partial)
+    extra["sensor"] = f"kinect_v{version}"
     return Recording(
         time_s=time_s,
         positions=positions,
         states=states,
         source_path=str(path),
         source_sha256=raw.sha256,
-        kinect_version=2,
+        kinect_version=version,
         extra=extra,
         **metadata,
     )
@@ -194,6 +251,8 @@ def read_canonical_csv(
     repetition: int = 0,
     source: str = "canonical",
     max_file_mb: float | None = None,
+    sensor: str = "",
+    max_frames: int | None = None,
 ) -> Recording:
     """Read one canonical CSV recording (no plausibility validation).
 
@@ -207,6 +266,10 @@ def read_canonical_csv(
         Metadata (normally from the manifest).
     max_file_mb : float, optional
         Refuse larger files (``too_large``).
+    sensor : str
+        The manifest's ``sensor`` ("" = detect; see :func:`recording_from_text`).
+    max_frames : int, optional
+        Refuse files with more frames, before parsing (``too_long``).
 
     Returns
     -------
@@ -223,6 +286,8 @@ def read_canonical_csv(
     raw = read_raw_text(path, max_file_mb)
     return recording_from_text(
         raw,
+        sensor=sensor,
+        max_frames=max_frames,
         recording_id=recording_id or Path(path).stem,
         dataset=dataset,
         subject=subject,
@@ -232,20 +297,80 @@ def read_canonical_csv(
     )
 
 
+def outside_root(path: str | Path, root: str | Path) -> Path | None:
+    """The resolved ``path`` when it lies outside ``root`` (both with symlinks resolved), else None."""
+    resolved = Path(path).resolve()
+    return None if resolved.is_relative_to(Path(root).resolve()) else resolved
+
+
+def manifest_row_problem(
+    row: dict,
+    raw_dir: str | Path,
+    where: str,
+    *,
+    allow_outside_raw: bool = False,
+    classes: Sequence[str] = (),
+) -> tuple[str, str] | None:
+    """Why a manifest row cannot be ingested, before its file is opened.
+
+    Parameters
+    ----------
+    row : dict
+        A row of :func:`read_manifest` (``path``, ``resolved_path``, ``subject``,
+        ``motion``, optional ``sensor``).
+    raw_dir : str or Path
+        The raw folder the manifest must stay inside.
+    where : str
+        E.g. ``"manifest.csv row 3"``, for the reason.
+    allow_outside_raw : bool
+        ``--allow-outside-raw``: accept files outside ``raw_dir``.
+    classes : sequence of str
+        ``ingest.classes``: the allowed labels (empty = any).
+
+    Returns
+    -------
+    (code, reason) or None
+        ``path_outside_raw``, ``missing_subject``, ``missing_label``,
+        ``unknown_label`` or ``bad_sensor``.
+    """
+    outside = outside_root(row["resolved_path"], raw_dir)
+    if outside is not None and not allow_outside_raw:
+        return "path_outside_raw", (
+            f"{where} points outside the raw folder {Path(raw_dir).resolve()}: {row['path']} "
+            f"resolves to {outside} (pass --allow-outside-raw to read it anyway)"
+        )
+    if not str(row.get("subject", "")).strip():
+        return "missing_subject", f"{where} has an empty subject id (subject-wise splits need one)"
+    motion = str(row.get("motion", "")).strip()
+    if not motion:
+        return "missing_label", f"{where} has an empty motion (the recording's class label)"
+    if classes and motion not in classes:
+        shown = ", ".join(list(classes)[:8]) + (", …" if len(classes) > 8 else "")
+        return "unknown_label", (
+            f"{where}: motion {motion!r} is not in the class list (ingest.classes: {shown})"
+        )
+    sensor = str(row.get("sensor", "") or "").strip()
+    if sensor not in ("", *SENSORS):
+        return "bad_sensor", f"{where}: sensor {sensor!r} must be kinect_v1, kinect_v2 or empty"
+    return None
+
+
 def read_manifest(path: str | Path) -> pd.DataFrame:
     """Read a ``manifest.csv``.
 
     Parameters
     ----------
     path : str or Path
-        The manifest (columns ``MANIFEST_COLUMNS``; extra columns are kept).
+        The manifest (columns ``MANIFEST_COLUMNS``, an optional ``sensor``
+        column; extra columns are kept).
 
     Returns
     -------
     DataFrame
         One row per listed recording, all columns ``str`` except ``repetition``
-        (int), plus ``resolved_path``: the recording's file, absolute (``path``
-        is relative to the manifest's folder).
+        (int), plus ``resolved_path``: the recording's file, absolute with links
+        resolved (``path`` is relative to the manifest's folder), and ``sensor``
+        ("" when the manifest has no such column).
 
     Raises
     ------
@@ -289,6 +414,8 @@ def read_manifest(path: str | Path) -> pd.DataFrame:
             "manifest_invalid",
         )
     frame["repetition"] = rep.astype(np.int64)
+    if "sensor" not in frame.columns:
+        frame["sensor"] = ""
     base = path.resolve().parent
     frame["resolved_path"] = [str((base / p).resolve()) for p in frame["path"]]
     return frame

@@ -137,8 +137,13 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
     body = body.replace("(", "").replace(")", "")
     if not body.strip():
         raise InputFileError(path, "header only, no frames", "header_only")
-    lines = np.array([ln for ln in body.splitlines() if ln.strip()])
-    n_fields = np.char.count(lines, ",") + 1
+    lines = [ln for ln in body.splitlines() if ln.strip()]
+    n_fields = np.array([ln.count(",") + 1 for ln in lines])
+    n_partial = 0
+    if len(lines) > 1 and n_fields[-1] < _N_FIELDS:
+        # A partial last line (file cut while written) is dropped and counted.
+        lines, n_fields, n_partial = lines[:-1], n_fields[:-1], 1
+        body = "\n".join(lines)
     wrong_count = np.flatnonzero(n_fields != _N_FIELDS)
     if wrong_count.size:
         row = int(wrong_count[0])
@@ -196,6 +201,7 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
     extra = dict(meta.pop("extra", {}))
     extra.update(
         n_frames_raw=n,
+        n_partial_rows_dropped=n_partial,
         time_origin_ms=origin,
         first_frame_id=float(values[0, 0]),
         last_frame_id=float(values[-1, 0]),

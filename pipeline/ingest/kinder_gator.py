@@ -16,7 +16,12 @@ import numpy as np
 from pipeline.errors import InputFileError
 from pipeline.ingest.kinect_v1 import v1_coordinate_columns, v2_from_v1
 from pipeline.ingest.rawfile import RawText, read_raw_text
-from pipeline.ingest.tables import check_columns, numeric_block, parse_csv_text
+from pipeline.ingest.tables import (
+    PARTIAL_ROWS_KEY,
+    check_columns,
+    numeric_block,
+    parse_csv_text,
+)
 from pipeline.recording import Recording
 
 DATASET = "kinder-gator"
@@ -115,7 +120,11 @@ def recording_from_kinder_gator_text(
     positions, states = v2_from_v1(xyz)
     extra = dict(meta.pop("extra", {}))
     origin = float(stamp_ms[0]) if np.isfinite(stamp_ms[0]) else 0.0
-    extra.update(n_frames_raw=len(frame), time_origin_ms=origin)
+    extra.update(
+        n_frames_raw=len(frame),
+        time_origin_ms=origin,
+        n_partial_rows_dropped=int(frame.attrs.get(PARTIAL_ROWS_KEY, 0)),
+    )
     if "User-ID" in frame.columns:
         users = frame["User-ID"].dropna().astype(str).unique()
         if len(users) == 1:

@@ -46,6 +46,8 @@ LEDGER_SCHEMA = pa.schema(
         ("n_duplicates_dropped", pa.int64()),
         ("n_inferred_samples", pa.int64()),
         ("inferred_fraction", pa.float64()),
+        ("n_partial_rows_dropped", pa.int64()),
+        ("sensor", pa.string()),
     ]
 )
 LEDGER_COLUMNS: tuple[str, ...] = tuple(LEDGER_SCHEMA.names)
@@ -55,8 +57,16 @@ _DEFAULTS: dict[str, Any] = {
     "repetition": 0, "source": "", "source_path": "", "source_sha256": "",
     "kinect_version": 0, "status": QUARANTINED, "reason_code": "", "reason": "",
     "n_frames_raw": 0, "n_duplicates_dropped": 0, "n_inferred_samples": 0,
-    "inferred_fraction": 0.0,
+    "inferred_fraction": 0.0, "n_partial_rows_dropped": 0, "sensor": "",
 }  # fmt: skip
+#: Fixed columns added after the first ledgers were written: filled with their
+#: defaults when an older ledger lacks them.
+OPTIONAL_COLUMNS: tuple[str, ...] = ("n_partial_rows_dropped", "sensor")
+
+
+def sensor_name(kinect_version: int) -> str:
+    """``"kinect_v1"``/``"kinect_v2"`` for a Kinect version (``""`` when unknown)."""
+    return f"kinect_v{int(kinect_version)}" if int(kinect_version) in (1, 2) else ""
 
 
 def inferred_counts(states: np.ndarray) -> tuple[int, float]:
@@ -103,6 +113,8 @@ def ledger_row(
         "n_duplicates_dropped": int(rec.extra.get("n_duplicates_dropped", 0)),
         "n_inferred_samples": n_inferred,
         "inferred_fraction": float(fraction),
+        "n_partial_rows_dropped": int(rec.extra.get("n_partial_rows_dropped", 0)),
+        "sensor": sensor_name(rec.kinect_version),
     }
 
 
@@ -119,6 +131,8 @@ def quarantine_row(metadata: Mapping[str, Any], reason_code: str, reason: str) -
     """
     row = {k: metadata.get(k, v) for k, v in _DEFAULTS.items()}
     row.update(status=QUARANTINED, reason_code=reason_code, reason=reason)
+    if not row["sensor"]:
+        row["sensor"] = sensor_name(row["kinect_version"] or 0)
     return row
 
 
@@ -137,6 +151,9 @@ def ledger_frame(rows_or_df: Iterable[Mapping[str, Any]] | pd.DataFrame) -> pd.D
         frame = pd.DataFrame(list(rows_or_df))
     if frame.empty and not len(frame.columns):
         frame = pd.DataFrame({c: pd.Series(dtype=object) for c in LEDGER_COLUMNS})
+    for name in OPTIONAL_COLUMNS:
+        if name not in frame.columns:
+            frame[name] = _DEFAULTS[name]
     missing = [c for c in LEDGER_COLUMNS if c not in frame.columns]
     if missing:
         raise DataContractError(f"ledger lacks columns: {', '.join(missing)}")

@@ -81,6 +81,8 @@ def read_raw_text(path: str | Path, max_file_mb: float | None = None) -> RawText
         ) from None
     if not data.strip():
         raise InputFileError(path, "file is empty", "empty")
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise InputFileError(path, "UTF-16 text (byte-order mark): save it as UTF-8", "binary")
     if b"\x00" in data[:_SNIFF_BYTES]:
         raise InputFileError(path, "binary file (NUL bytes), not a text recording", "binary")
     try:
@@ -90,3 +92,25 @@ def read_raw_text(path: str | Path, max_file_mb: float | None = None) -> RawText
             path, f"not UTF-8 text (undecodable byte at offset {exc.start})", "binary"
         ) from None
     return RawText(path=path, text=text, sha256=hashlib.sha256(data).hexdigest(), n_bytes=len(data))
+
+
+def check_line_count(raw: RawText, max_frames: int | None) -> None:
+    """Refuse a file with more lines than ``max_frames`` + 1 before it is parsed (``too_long``).
+
+    Counting newlines is cheap; parsing a 100,000-line table is not.
+
+    Raises
+    ------
+    InputFileError
+        ``too_long``.
+    """
+    if max_frames is None:
+        return
+    n_lines = raw.text.count("\n")
+    if n_lines > max_frames + 1:
+        raise InputFileError(
+            raw.path,
+            f"{n_lines} lines, more than {max_frames} frames (ingest.max_frames): a session, "
+            "not one motion — split it into one file per motion",
+            "too_long",
+        )

@@ -68,6 +68,46 @@ class RawItem:
     metadata: dict[str, Any] = field(default_factory=dict, hash=False)
 
 
+def write_items(items: Sequence[RawItem], path: str | Path) -> Path:
+    """Record the raw items of a run (``items.json``) so later stages can re-read one recording."""
+    from dataclasses import asdict
+
+    from pipeline.atomic import write_json_atomic
+
+    return write_json_atomic(Path(path), [asdict(it) for it in items])
+
+
+def read_items(path: str | Path) -> dict[str, RawItem]:
+    """recording_id → :class:`RawItem` from an ``items.json``."""
+    import json
+
+    return {d["item_id"]: RawItem(**d) for d in json.loads(Path(path).read_text(encoding="utf-8"))}
+
+
+def dataset_name(source: str, raw_dir: str | Path, label_set: str | None) -> str:
+    """The short dataset name used in output folders and metric tables.
+
+    The label set's name when there is one (``kg10``); for canonical data the one
+    ``dataset`` its manifests name (``synthetic`` for the generated corpus), else the raw
+    folder's name; otherwise the source name (``kinder-gator``, ``utkinect``, ``irds``).
+    """
+    if label_set:
+        return label_set
+    if source != "canonical":
+        return source
+    raw = Path(raw_dir).resolve()
+    named: set[str] = set()
+    for manifest in sorted(raw.rglob(MANIFEST_NAME)) if raw.is_dir() else []:
+        try:
+            values = pd.read_csv(manifest, usecols=["dataset"], dtype=str)["dataset"]
+        except (OSError, ValueError, pd.errors.ParserError):
+            continue
+        named.update(v.strip() for v in values.dropna() if v.strip())
+    if len(named) == 1:
+        return named.pop()
+    return "synthetic" if raw.name in ("synthetic", "raw") else raw.name
+
+
 # --------------------------------------------------------------------------- discovery
 
 
@@ -397,6 +437,7 @@ def read_item(item: RawItem, settings: IngestSettings) -> Recording:
             source=str(meta.get("origin", "canonical")),
             max_file_mb=settings.max_file_mb,
             sensor=str(meta.get("sensor", "") or ""),
+            max_frames=int(getattr(settings, "max_frames", 36_000)),
         )
     elif item.source == "kinder-gator":
         raw = read_raw_text(item.path, settings.max_file_mb)

@@ -17,11 +17,65 @@ def _short_list(names: Sequence[str], limit: int = 6) -> str:
     return f"{shown}, … ({len(names)} in all)" if len(names) > limit else shown
 
 
+#: Delimiters a user may have saved a table with, and their names for the reason.
+_OTHER_DELIMITERS: tuple[tuple[str, str], ...] = ((";", "semicolon"), ("\t", "tab"), ("|", "pipe"))
+#: Pandas' attrs key holding the number of partial trailing lines dropped.
+PARTIAL_ROWS_KEY = "n_partial_rows_dropped"
+
+
+def delimiter_problem(header: str) -> str | None:
+    """A one-line reason when a header line is delimited by something else than commas.
+
+    Parameters
+    ----------
+    header : str
+        The first line of the file.
+
+    Returns
+    -------
+    str or None
+        E.g. ``"semicolon-delimited; this format is comma-separated"``; None when
+        commas dominate (or no other delimiter is present).
+    """
+    commas = header.count(",")
+    for sep, name in _OTHER_DELIMITERS:
+        if header.count(sep) >= 2 and header.count(sep) > commas:
+            return f"{name}-delimited; this format is comma-separated"
+    return None
+
+
+def split_partial_last_line(
+    lines: list[str], n_fields: np.ndarray
+) -> tuple[list[str], np.ndarray, int]:
+    """Drop a last data line that has fewer fields than the header (a file cut while written).
+
+    The policy, the same for every comma-separated reader: only the *last* line
+    may be partial; it is dropped and counted (``n_partial_rows_dropped`` in the
+    ledger). A short line anywhere else is ``malformed``.
+
+    Parameters
+    ----------
+    lines : list of str
+        Non-blank lines, header first.
+    n_fields : ndarray, shape (len(lines),), int
+        Field count of each line.
+
+    Returns
+    -------
+    lines, n_fields, n_dropped : list of str, ndarray, int
+    """
+    if len(lines) >= 2 and n_fields[-1] < n_fields[0]:
+        return lines[:-1], n_fields[:-1], 1
+    return lines, n_fields, 0
+
+
 def parse_csv_text(text: str, path: str | Path) -> pd.DataFrame:
     """Parse CSV text with a header row into a DataFrame (types inferred).
 
     Every data row must have as many fields as the header (Kinect CSVs hold no
-    quoted commas, so fields are counted by commas).
+    quoted commas, so fields are counted by commas), except a partial last line
+    (see :func:`split_partial_last_line`), which is dropped and counted in
+    ``frame.attrs["n_partial_rows_dropped"]``. CRLF line endings are accepted.
 
     Parameters
     ----------
@@ -33,15 +87,19 @@ def parse_csv_text(text: str, path: str | Path) -> pd.DataFrame:
     Raises
     ------
     InputFileError
+        ``wrong_delimiter`` (a semicolon-, tab- or pipe-delimited table),
         ``malformed`` (a row with more or fewer fields than the header, a parse
         error) or ``header_only`` (a header but no data rows).
     """
-    lines = np.array([ln for ln in text.splitlines() if ln.strip()])
-    if lines.size == 0:
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    if not lines:
         raise InputFileError(path, "file is empty", "empty")
-    if lines.size == 1:
+    if (problem := delimiter_problem(lines[0])) is not None:
+        raise InputFileError(path, problem, "wrong_delimiter")
+    n_fields = np.fromiter((ln.count(",") + 1 for ln in lines), dtype=np.int64, count=len(lines))
+    lines, n_fields, n_partial = split_partial_last_line(lines, n_fields)
+    if len(lines) == 1:
         raise InputFileError(path, "header only, no frames", "header_only")
-    n_fields = np.char.count(lines, ",") + 1
     wrong = np.flatnonzero(n_fields[1:] != n_fields[0])
     if wrong.size:
         row = int(wrong[0])
@@ -52,7 +110,7 @@ def parse_csv_text(text: str, path: str | Path) -> pd.DataFrame:
             "malformed",
         )
     try:
-        frame = pd.read_csv(io.StringIO(text), skipinitialspace=True, index_col=False)
+        frame = pd.read_csv(io.StringIO("\n".join(lines)), skipinitialspace=True, index_col=False)
     except pd.errors.EmptyDataError:
         raise InputFileError(path, "file is empty", "empty") from None
     except (pd.errors.ParserError, ValueError, UnicodeError) as exc:
@@ -60,6 +118,7 @@ def parse_csv_text(text: str, path: str | Path) -> pd.DataFrame:
         raise InputFileError(path, f"malformed CSV: {message}", "malformed") from None
     if len(frame) == 0:
         raise InputFileError(path, "header only, no frames", "header_only")
+    frame.attrs[PARTIAL_ROWS_KEY] = n_partial
     return frame
 
 

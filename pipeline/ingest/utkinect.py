@@ -57,11 +57,14 @@ class UTKinectJoints:
         v1 joint positions in ``KINECT_V1_JOINTS`` order.
     sha256 : str
         SHA-256 of the file's bytes.
+    n_partial_rows_dropped : int
+        1 when the last line was partial (a file cut while written) and dropped.
     """
 
     frame_ids: np.ndarray
     xyz: np.ndarray
     sha256: str
+    n_partial_rows_dropped: int = 0
 
 
 def joints_file(raw_dir: str | Path, recording: str) -> Path:
@@ -191,6 +194,10 @@ def _read_utkinect_joints_cached(
     # Whitespace-separated fields cannot be empty: an empty cell is a short line.
     empty = (frame == "").to_numpy()
     short = np.flatnonzero(empty.any(axis=1))
+    n_partial = 0
+    if short.size == 1 and short[0] == len(frame) - 1 and len(frame) > 1:
+        # A partial last line (file cut while written) is dropped and counted.
+        frame, empty, short, n_partial = frame.iloc[:-1], empty[:-1], short[:0], 1
     if short.size:
         n_values = int((~empty[short[0]]).sum())
         raise InputFileError(
@@ -212,7 +219,9 @@ def _read_utkinect_joints_cached(
     xyz = values[:, 1:].reshape(len(values), 20, 3)
     frame_ids.setflags(write=False)
     xyz.setflags(write=False)
-    return UTKinectJoints(frame_ids=frame_ids, xyz=xyz, sha256=raw.sha256)
+    return UTKinectJoints(
+        frame_ids=frame_ids, xyz=xyz, sha256=raw.sha256, n_partial_rows_dropped=n_partial
+    )
 
 
 def segment_recording_id(recording: str, action: str) -> str:
@@ -288,6 +297,7 @@ def recording_from_segment(
         "segment_start_frame": float(start),
         "segment_end_frame": float(end),
         "n_frames_raw": int(inside.sum()),
+        "n_partial_rows_dropped": joints.n_partial_rows_dropped,
         "recording": recording,
         **(extra or {}),
     }

@@ -1,8 +1,9 @@
 """Cubic-spline resampling of a skeleton recording onto a uniform time grid.
 
 The paper: "human skeleton positions are interpolated using cubic spline
-interpolation. It samples the data uniformly". One ``scipy.interpolate.CubicSpline``
-(not-a-knot ends) per joint coordinate, over that joint's valid samples (tracked,
+interpolation. It samples the data uniformly". One not-a-knot cubic spline
+(:func:`~pipeline.preprocess.cubic.cubic_spline`, equal to ``scipy.interpolate.CubicSpline``)
+per joint coordinate, over that joint's valid samples (tracked,
 plus inferred when ``inferred="use"``). Joints with the same valid-sample mask (the
 common case) share their knots and are fitted together as one 2-D spline.
 
@@ -22,10 +23,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from pipeline.errors import InputFileError
 from pipeline.joints import INFERRED, KINECT_V2_JOINTS, TRACKED
+from pipeline.preprocess.cubic import cubic_spline
 from pipeline.recording import Recording
 
 #: A spacing between valid samples above this multiple of the median frame
@@ -188,7 +189,7 @@ def resample_recording(
         if inside.size == 0:
             continue
         y = rec.positions[pattern][:, joints, :].reshape(x.shape[0], -1)
-        values = CubicSpline(x, y, axis=0)(grid[inside])
+        values = cubic_spline(x, y, grid[inside])
         positions[np.ix_(inside, joints)] = values.reshape(inside.size, joints.size, 3)
         valid[np.ix_(inside, joints)] = True
         right = np.clip(np.searchsorted(x, grid[inside]), 1, x.shape[0] - 1)

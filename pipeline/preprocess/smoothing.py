@@ -14,9 +14,9 @@ fitted to the first/last window), the filter's standard choice.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from pipeline.options import ShortRule, options_of
+from pipeline.preprocess.savgol import savgol_filter
 
 SHORT_RULES = options_of(ShortRule)
 

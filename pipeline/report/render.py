@@ -15,6 +15,7 @@ import re
 from datetime import UTC, datetime
 from pathlib import Path
 
+from pipeline import layout
 from pipeline.atomic import write_text_atomic
 from pipeline.report.document import FigureRef, Heading, Paragraph, Section
 from pipeline.report.load import SYNTHETIC_LABEL, ReportData, load_report_data
@@ -199,9 +200,9 @@ def write_report(data: ReportData, *, title: str | None = None) -> dict[str, obj
     figures = [reports_dir / f.src for s in sections for f in s.figures()]
     _remove_stale_figures(fig_dir, {p.name for p in figures})
     md = write_text_atomic(
-        reports_dir / "report.md", render_markdown(title, sections, banner, generated)
+        reports_dir / layout.REPORT_MARKDOWN_FILE, render_markdown(title, sections, banner, generated)
     )
     index = write_text_atomic(
-        reports_dir / "index.html", render_html(title, sections, banner, generated)
+        reports_dir / layout.REPORT_HTML_FILE, render_html(title, sections, banner, generated)
     )
     return {"index_html": index, "report_md": md, "figures_dir": fig_dir, "figures": figures}

@@ -15,7 +15,7 @@ from tests.ingest.skeletons import standing_recording, with_partial_tracking
 CONTRACT_COLUMNS = (
     "recording_id dataset subject motion label repetition source source_path source_sha256 "
     "kinect_version status reason_code reason n_frames_raw n_duplicates_dropped "
-    "n_inferred_samples inferred_fraction"
+    "n_inferred_samples inferred_fraction n_partial_rows_dropped sensor"
 ).split()
 
 
