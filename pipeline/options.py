@@ -49,8 +49,13 @@ ExperimentGrid = Literal["reduced", "full"]
 MLPFeatures = Literal["stats", "flat"]
 #: NAO hardware version of the robot model.
 RobotVersion = Literal["V5", "V4"]
-#: How the balance stage decides the support phase.
-SupportRule = Literal["both", "hip_roll", "feet"]
+#: How the balance stage decides the support phase: the human's foot contacts (the
+#: angle store's contact columns), the paper's hip-roll rule, foot heights, or both.
+SupportRule = Literal["contacts", "hip_roll", "feet", "both"]
+#: Balance method: the planned CoM trajectory or the paper's ABTN (Algorithms 1-2).
+BalanceMethod = Literal["planned", "abtn"]
+#: What a retimed export does after the motion: return to StandInit or hold the last pose.
+EndPose = Literal["return", "hold"]
 #: Prefect task runner of the flows.
 TaskRunner = Literal["thread", "dask"]
 

@@ -372,6 +372,12 @@ def _abtn_passes(q: np.ndarray, com0: np.ndarray, phase: np.ndarray, model: Robo
     return q, pitch, roll
 
 
+def _abtn_rule(s: BalanceSettings) -> str:
+    """ABTN's own phase rule: "contacts" without a given phase falls back to "both" (the
+    rule ABTN used before contacts existed; the balance entry point passes the contacts)."""
+    return "both" if s.support_rule == "contacts" else s.support_rule
+
+
 def abtn_matrix(
     q_in: np.ndarray, model: RobotModel, s: BalanceSettings, groups: np.ndarray,
     phase: np.ndarray | None = None,
@@ -387,7 +393,7 @@ def abtn_matrix(
     ph_feet = support_phase_from_feet(soles0, s.lift_threshold_m)
     if phase is None:
         phase = debounce_phases(
-            combine_phases(ph_hip, ph_feet, s.support_rule), ph_feet, groups, s.min_phase_frames
+            combine_phases(ph_hip, ph_feet, _abtn_rule(s)), ph_feet, groups, s.min_phase_frames
         )
     phase = np.asarray(phase, dtype=np.int8)
     before = support_state(q0, phase, model)
