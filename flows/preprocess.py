@@ -65,6 +65,7 @@ def batch_cache_key(context: TaskRunContext, parameters: dict[str, Any]) -> str:
         described,
         settings.ingest,
         settings.preprocess,
+        settings.contacts,
         str(Path(parameters["angles_dir"]).resolve()),
         _code_fingerprint(),
     )
@@ -77,25 +78,29 @@ def batch_cache_key(context: TaskRunContext, parameters: dict[str, Any]) -> str:
     log_prints=False,
 )
 def preprocess_batch(items: list, settings: Settings, angles_dir: str) -> dict[str, Any]:
-    """Ingest, validate and preprocess one batch; write its angle partitions.
+    """Ingest, validate and preprocess one batch; write its angle and skeleton partitions.
 
     Returns
     -------
     dict
         ``rows``: ledger rows (one per item, processed or quarantined with reason);
-        ``parts``: the Parquet files written.
+        ``parts``: the Parquet files written (angles and ``../skeleton``);
+        ``floors``: one ``floors.parquet`` row per processed recording.
     """
     from pipeline.ingest.sources import ingest_items
-    from pipeline.preprocess.run import preprocess_recording
-    from pipeline.preprocess.store import write_angles
+    from pipeline.preprocess.run import preprocess_outputs
+    from pipeline.preprocess.store import write_angles, write_skeleton
 
     recordings, rows = ingest_items(items, settings.ingest)
     row_by_id = {row["recording_id"]: row for row in rows}
     frames_by_group: dict[tuple[str, str], list[pd.DataFrame]] = defaultdict(list)
+    skeletons_by_group: dict[tuple[str, str], list[pd.DataFrame]] = defaultdict(list)
+    floors: list[dict] = []
     for rec in recordings:
         row = row_by_id[rec.recording_id]
         try:
-            frames, quality = preprocess_recording(rec, settings.preprocess)
+            out = preprocess_outputs(rec, settings.preprocess, settings.contacts)
+            frames, quality = out.angles, out.quality
         except InputFileError as exc:
             row.update(status="quarantined", reason_code=exc.code, reason=exc.reason)
             continue
@@ -103,12 +108,18 @@ def preprocess_batch(items: list, settings: Settings, angles_dir: str) -> dict[s
             if key in quality:
                 row[key] = quality[key]
         frames_by_group[(rec.dataset, rec.motion)].append(frames)
+        skeletons_by_group[(rec.dataset, rec.motion)].append(out.skeleton)
+        floors.append(out.floor)
     part = stable_hash(sorted(it.item_id for it in items))
     parts = []
     for (dataset, motion), frames_list in sorted(frames_by_group.items()):
         path = write_angles(pd.concat(frames_list, ignore_index=True), angles_dir, dataset, motion, part)
         parts.append(str(path))
-    return {"rows": rows, "parts": parts}
+    skeleton_dir = Path(angles_dir).parent / "skeleton"
+    for (dataset, motion), skeleton_list in sorted(skeletons_by_group.items()):
+        path = write_skeleton(pd.concat(skeleton_list, ignore_index=True), skeleton_dir, dataset, motion, part)
+        parts.append(str(path))
+    return {"rows": rows, "parts": parts, "floors": floors}
 
 
 @task(name="build-tensors")
@@ -132,8 +143,9 @@ def preprocess_flow(
 ) -> dict[str, Any]:
     """Ingest and preprocess every raw recording of ``raw_dir`` into ``processed_dir``.
 
-    Writes ``recordings.parquet`` (every raw file accounted for), ``angles/``
-    (partitioned Parquet), ``tensors.npz`` (+ JSON) and ``config.json``.
+    Writes ``recordings.parquet`` (every raw file accounted for), ``angles/`` and
+    ``skeleton/`` (partitioned Parquet), ``floors.parquet``, ``tensors.npz`` (+ JSON)
+    and ``config.json``.
 
     Returns
     -------
@@ -157,6 +169,7 @@ def preprocess_flow(
     futures = [preprocess_batch.submit(b, settings, str(angles_dir)) for b in batches]
     rows: list[dict] = list(early_rows)
     parts: set[str] = set()
+    floors: list[dict] = []
     n_cached = 0
     for batch, fut in zip(batches, futures, strict=True):
         result = fut.result()
@@ -167,8 +180,14 @@ def preprocess_flow(
             n_cached += 1
         rows.extend(result["rows"])
         parts.update(result["parts"])
+        floors.extend(result.get("floors", []))
         progress.step(note="(cached)" if fut.state.name == "Cached" else "")
     removed = _remove_stale_parts(angles_dir, parts) if angles_dir.exists() else 0
+    if (out / "skeleton").exists():
+        removed += _remove_stale_parts(out / "skeleton", parts)
+    from pipeline.preprocess.store import write_floors
+
+    write_floors(floors, out / "floors.parquet")
     ledger_path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
     counts = ledger_counts(pd.DataFrame(rows))
     summary: dict[str, Any] = {

@@ -257,6 +257,8 @@ RUNS_REQUIRED: tuple[str, ...] = RUNS_COLUMNS[: 4 + len(METRIC_COLUMNS)]
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "dataset", "method", "split", "metric", "mean", "ci95_low", "ci95_high", "n_seeds",
 )  # fmt: skip
+#: The ``summary.csv`` columns a reader needs (the first eight; later ones were appended).
+SUMMARY_REQUIRED: tuple[str, ...] = SUMMARY_COLUMNS[:8]
 #: ``per_class.csv``.
 PER_CLASS_COLUMNS: tuple[str, ...] = (
     "dataset", "method", "split", "seed", "class", "precision", "sensitivity", "specificity", "f1", "support",
@@ -265,6 +267,8 @@ PER_CLASS_COLUMNS: tuple[str, ...] = (
 HISTORY_COLUMNS: tuple[str, ...] = (
     "dataset", "split", "seed", "epoch", "loss", "accuracy", "val_loss", "val_accuracy",
 )  # fmt: skip
+#: The ``history.csv`` columns a reader needs.
+HISTORY_REQUIRED: tuple[str, ...] = HISTORY_COLUMNS[:8]
 #: ``experiments.csv``: the Fig. 10 / Table VI one-factor experiments.
 EXPERIMENT_COLUMNS: tuple[str, ...] = (
     "dataset", "experiment", "value", "seed", "train_accuracy", "val_accuracy", "test_accuracy", "epochs_run",

@@ -14,6 +14,7 @@ clamping last guarantees every stored angle is inside its limit.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -171,40 +172,71 @@ def skeleton_frame(recording_id: str, time_s: np.ndarray, positions: np.ndarray)
     return pd.DataFrame(data)
 
 
-def preprocess_recording(
-    rec: Recording, settings: PreprocessSettings | None = None
-) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Resample, map, smooth and clamp one recording.
+@dataclass(frozen=True)
+class PreprocessedRecording:
+    """Everything the preprocess stage stores for one recording.
 
-    Parameters
+    Attributes
     ----------
-    rec : Recording
-        Canonical recording (Kinect v2 joint set; v1 sources after ingest).
-    settings : PreprocessSettings, optional
-        Default: ``PreprocessSettings()`` (30 Hz, SG order 5 / window 13, ...).
+    angles : pandas.DataFrame
+        The angle table (``FRAME_COLUMNS``), see :func:`preprocess_recording`.
+    skeleton : pandas.DataFrame
+        The resampled positions that fed the mapping (:func:`skeleton_frame`).
+    floor : dict
+        The ``floors.parquet`` row: ``recording_id``, ``normal_x/y/z``, ``offset_m``,
+        ``source``.
+    contacts : FootContacts
+        Foot contacts with their heights, speeds and floor.
+    quality : dict
+        See :func:`preprocess_recording`.
+    """
+
+    angles: pd.DataFrame
+    skeleton: pd.DataFrame
+    floor: dict[str, Any]
+    contacts: FootContacts
+    quality: dict[str, Any]
+
+
+def _raw_angles(rec: Recording, res: Resampled, s: PreprocessSettings) -> tuple[np.ndarray, str]:
+    """Unclamped mapped angles (n, 24) and the pelvis-up joint; raises when unmappable."""
+    pelvis_up = pelvis_up_for(rec, s)
+    raw = nao_angle_array(
+        res.positions, res.valid, s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, clamp=False,
+        foot_calibration_frames=s.foot_calibration_frames, pelvis_up=pelvis_up,
+    )  # fmt: skip
+    needs = input_joints(s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, pelvis_up)
+    reason = _unmappable_reason(raw, res, needs)
+    if reason:
+        raise InputFileError(rec.source_path, reason, "joint_never_valid")
+    n_complete = int((~np.isnan(raw).any(axis=1)).sum())
+    if n_complete < 2:
+        raise InputFileError(
+            rec.source_path,
+            f"only {n_complete} of {res.n_frames} resampled frames have every angle valid; need at least 2",
+            "too_few_valid_frames",
+        )
+    return raw, pelvis_up
+
+
+def _contacts(rec: Recording, res: Resampled, settings: ContactsSettings) -> FootContacts:
+    floor = sdk_floor(rec.extra.get("floor_clip_plane")) if rec.extra else None
+    positions = np.where(res.valid[:, :, None], res.positions, np.nan)
+    return foot_contacts(positions, res.time_s, settings, floor)
+
+
+def preprocess_outputs(
+    rec: Recording,
+    settings: PreprocessSettings | None = None,
+    contacts: ContactsSettings | None = None,
+) -> PreprocessedRecording:
+    """Resample, map, smooth and clamp one recording; its skeleton, floor and foot contacts.
+
+    Parameters and errors as :func:`preprocess_recording`.
 
     Returns
     -------
-    frames_df : pandas.DataFrame, shape (n, 27)
-        ``recording_id``, ``frame`` (int32, 0…n−1), ``time_s`` (float32, seconds since
-        the first resampled frame), then ``NAO_JOINTS`` (float32 radians, inside the
-        NAO V5 limits).
-    quality : dict
-        The resampling quality (``n_frames``, ``duration_s``, ``max_gap_s``,
-        ``n_long_gaps``, ...; see :func:`~pipeline.preprocess.interpolate.resample_recording`)
-        plus ``frames_filled`` / ``filled_fraction`` (frames where some angle was filled
-        from the nearest valid frame), ``filled_joints``, ``savgol_window`` (0 = not
-        smoothed), ``smoothing`` ("savgol", "savgol_shrunk" or "none"), ``n_clamped``
-        (angle samples moved onto a limit), ``mirrored_fraction``, ``pelvis_up`` (the
-        pelvis frame's up joint used, see :func:`pelvis_up_for`).
-
-    Raises
-    ------
-    InputFileError
-        With ``rec.source_path`` and a code: ``no_valid_samples``, ``non_increasing_time``,
-        ``too_short`` (< 2 resampled frames), ``joint_never_valid`` (an angle's input
-        joints are never valid together), ``too_few_valid_frames`` (< 2 frames where
-        every angle is valid).
+    PreprocessedRecording
     """
     s = settings or PreprocessSettings()
     res, quality = resample_recording(rec, s.sample_rate_hz, s.inferred, s.max_gap_s)
@@ -215,31 +247,16 @@ def preprocess_recording(
             f"({quality['duration_s']:.3f} s of data); need at least 2",
             "too_short",
         )
-    pelvis_up = pelvis_up_for(rec, s)
-    raw = nao_angle_array(
-        res.positions, res.valid, s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, clamp=False,
-        foot_calibration_frames=s.foot_calibration_frames, pelvis_up=pelvis_up,
-    )  # fmt: skip
-    needs = input_joints(s.hip_yaw_pitch, s.ankle_mode, s.wrist_yaw, pelvis_up)
-    reason = _unmappable_reason(raw, res, needs)
-    if reason:
-        raise InputFileError(rec.source_path, reason, "joint_never_valid")
+    raw, pelvis_up = _raw_angles(rec, res, s)
     missing = np.isnan(raw)
     frame_missing = missing.any(axis=1)
-    n_complete = int((~frame_missing).sum())
-    if n_complete < 2:
-        raise InputFileError(
-            rec.source_path,
-            f"only {n_complete} of {res.n_frames} resampled frames have every angle valid; need at least 2",
-            "too_few_valid_frames",
-        )
     filled = fill_from_nearest(raw) if frame_missing.any() else raw
     smoothed = smooth_angles(filled, s)
     lo, hi = float32_limits()
     a32 = smoothed.astype(np.float32)
     clamped = np.clip(a32, lo, hi)
     window = savgol_window_used(res.n_frames, s.savgol_window, s.savgol_order, s.short_rule)
-    mirrored = is_mirrored(res.positions, res.valid)
+    fc = _contacts(rec, res, contacts or ContactsSettings())
     quality |= {
         "frames_filled": int(frame_missing.sum()),
         "filled_fraction": float(frame_missing.mean()),
@@ -249,8 +266,67 @@ def preprocess_recording(
         if window == 0
         else ("savgol" if window == s.savgol_window else "savgol_shrunk"),
         "n_clamped": int(np.sum(clamped != a32)),
-        "mirrored_fraction": float(mirrored.mean()),
+        "mirrored_fraction": float(is_mirrored(res.positions, res.valid).mean()),
         "pelvis_up": pelvis_up,
+        "floor_source": fc.floor.source,
+        "double_support_fraction": float((fc.left & fc.right).mean()),
+        "flight_fraction": float((~fc.left & ~fc.right).mean()),
+        "contact_reliable_fraction": float(fc.reliable.mean()),
     }
-    frames_df = angle_frame(rec.recording_id, res.time_s - res.time_s[0], clamped)
-    return frames_df, quality
+    t = res.time_s - res.time_s[0]
+    return PreprocessedRecording(
+        angles=angle_frame(rec.recording_id, t, clamped, (fc.left, fc.right)),
+        skeleton=skeleton_frame(
+            rec.recording_id, t, np.where(res.valid[:, :, None], res.positions, np.nan)
+        ),
+        floor={"recording_id": rec.recording_id, **fc.floor.to_row()},
+        contacts=fc,
+        quality=quality,
+    )
+
+
+def preprocess_recording(
+    rec: Recording,
+    settings: PreprocessSettings | None = None,
+    contacts: ContactsSettings | None = None,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Resample, map, smooth and clamp one recording; detect its foot contacts.
+
+    Parameters
+    ----------
+    rec : Recording
+        Canonical recording (Kinect v2 joint set; v1 sources after ingest). A Kinect v2
+        SDK floor plane in ``rec.extra["floor_clip_plane"]`` (x, y, z, w) is used for
+        the contacts; otherwise the floor is fitted.
+    settings : PreprocessSettings, optional
+        Default: ``PreprocessSettings()`` (30 Hz, SG order 5 / window 13, ...).
+    contacts : ContactsSettings, optional
+        Foot-contact rule (default ``ContactsSettings()``).
+
+    Returns
+    -------
+    frames_df : pandas.DataFrame, shape (n, 29)
+        ``recording_id``, ``frame`` (int32, 0…n−1), ``time_s`` (float32, seconds since
+        the first resampled frame), then ``NAO_JOINTS`` (float32 radians, inside the
+        NAO V5 limits), then ``contact_left``, ``contact_right`` (bool).
+    quality : dict
+        The resampling quality (``n_frames``, ``duration_s``, ``max_gap_s``,
+        ``n_long_gaps``, ...; see :func:`~pipeline.preprocess.interpolate.resample_recording`)
+        plus ``frames_filled`` / ``filled_fraction`` (frames where some angle was filled
+        from the nearest valid frame), ``filled_joints``, ``savgol_window`` (0 = not
+        smoothed), ``smoothing`` ("savgol", "savgol_shrunk" or "none"), ``n_clamped``
+        (angle samples moved onto a limit), ``mirrored_fraction``, ``pelvis_up`` (the
+        pelvis frame's up joint used, see :func:`pelvis_up_for`), ``floor_source``
+        ("sdk" or "fit"), ``double_support_fraction``, ``flight_fraction``,
+        ``contact_reliable_fraction``.
+
+    Raises
+    ------
+    InputFileError
+        With ``rec.source_path`` and a code: ``no_valid_samples``, ``non_increasing_time``,
+        ``too_short`` (< 2 resampled frames), ``joint_never_valid`` (an angle's input
+        joints are never valid together), ``too_few_valid_frames`` (< 2 frames where
+        every angle is valid).
+    """
+    out = preprocess_outputs(rec, settings, contacts)
+    return out.angles, out.quality

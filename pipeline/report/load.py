@@ -35,9 +35,9 @@ SYNTHETIC_LABEL = "SYNTHETIC data"
 #: The metric names of ``summary.csv`` (``runs.csv`` column names) in display order, and
 #: the shared table schemas: defined once, in the artefact catalogue (pipeline.layout).
 METRICS: tuple[str, ...] = layout.METRIC_COLUMNS
-SUMMARY_COLUMNS = layout.SUMMARY_COLUMNS
+SUMMARY_COLUMNS = layout.SUMMARY_REQUIRED
 RUNS_COLUMNS = layout.RUNS_REQUIRED
-HISTORY_COLUMNS = layout.HISTORY_COLUMNS
+HISTORY_COLUMNS = layout.HISTORY_REQUIRED
 EXPERIMENTS_COLUMNS = layout.EXPERIMENT_REQUIRED
 BALANCE_COLUMNS = layout.BALANCE_SUMMARY_COLUMNS
 #: The ledger columns the report cannot do without (the others degrade gracefully).
