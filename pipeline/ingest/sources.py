@@ -40,6 +40,9 @@ from pipeline.recording import Recording, sha256_file
 
 SOURCES: tuple[str, ...] = options_of(SourceFormat)
 MANIFEST_NAME = MANIFEST_FILE
+#: Sidecar files beside canonical CSVs that are not recordings (the synthetic
+#: generator's ground-truth foot contacts, ``<id>.contacts.csv``): never strays.
+SIDECAR_SUFFIXES: tuple[str, ...] = (".contacts.csv",)
 
 #: Progress callback: (items done, items in all).
 Progress = Callable[[int, int], None]
@@ -224,7 +227,7 @@ def _discover_canonical(
             items.append(item)
     for stray in sorted(p for m in manifests for p in m.parent.rglob("*.csv")):
         resolved = stray.resolve()
-        if stray.name == MANIFEST_NAME or resolved in listed:
+        if stray.name == MANIFEST_NAME or resolved in listed or stray.name.endswith(SIDECAR_SUFFIXES):
             continue
         listed.add(resolved)
         rows.append(
