@@ -11,7 +11,7 @@ from pipeline.preprocess.cubic import cubic_spline
 from pipeline.preprocess.savgol import savgol_filter
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, 5, 17, 200])
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 17, 200, 450])
 def test_cubic_spline_matches_scipy_not_a_knot(n):
     rng = np.random.default_rng(n)
     x = np.cumsum(rng.uniform(0.02, 0.05, n))
