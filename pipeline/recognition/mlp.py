@@ -11,8 +11,9 @@ joint-angle features of a whole sequence, standardised on the training set:
   (frames · n_features values); needs the training pad length at prediction.
 
 The validation set is not used (the network trains to ``max_iter`` epochs or
-scikit-learn's own loss-plateau rule). The model is saved with joblib (a pickle:
-load only models you trust; the sidecar's SHA-256 guards against mismatched files).
+scikit-learn's own loss-plateau rule). The model is saved as plain arrays
+(``model.npz``: scaler, weights, biases, classes; :mod:`pipeline.safe_io`) and loaded
+with ``allow_pickle=False`` into a numpy forward pass, so a model file cannot run code.
 """
 
 from __future__ import annotations
@@ -95,7 +96,7 @@ class MLPMotionClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "mlp"
-    model_file: ClassVar[str] = "model.joblib"
+    model_file: ClassVar[str] = "model.npz"
 
     def __init__(
         self,
@@ -183,14 +184,19 @@ class MLPMotionClassifier(MotionClassifier):
         return proba / proba.sum(axis=1, keepdims=True)
 
     def _write_model(self, path: Path) -> None:
-        import joblib
+        from pipeline.safe_io import mlp_to_arrays
 
-        joblib.dump(self.pipeline_, path)
+        model = self.pipeline_
+        arrays = model.arrays if hasattr(model, "arrays") else mlp_to_arrays(model)
+        with open(path, "wb") as fh:
+            np.savez(fh, **arrays)
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
-        import joblib
+        from pipeline.safe_io import ArrayMLP, load_arrays
 
-        self.pipeline_ = joblib.load(path)
+        arrays = load_arrays(path, required=("mean", "scale", "classes", "n_layers"))
+        self.pipeline_ = ArrayMLP(arrays, path)
+        self.pipeline_.arrays = arrays
         self.input_length_ = state.get("input_length")
         self.converged_ = state.get("converged")
         self.n_iter_ = state.get("n_iter")

@@ -106,7 +106,9 @@ def _positions(rec: Recording, pos: np.ndarray, states: np.ndarray | None = None
 def frozen(rec: Recording) -> Recording:
     """Every frame equal to the first (a stalled sensor), timestamps still increasing."""
     return _positions(
-        rec, np.repeat(rec.positions[:1], rec.n_frames, 0), np.repeat(rec.states[:1], rec.n_frames, 0)
+        rec,
+        np.repeat(rec.positions[:1], rec.n_frames, 0),
+        np.repeat(rec.states[:1], rec.n_frames, 0),
     )
 
 

@@ -67,4 +67,8 @@ def test_v2_file_declared_v2_stays_v2_even_without_thumbs(tmp_path: Path):
     case = Case("declared_v2", QUARANTINED, "joint_never_tracked", "Neck", "",
                 recording_edit(never_tracked(V2_ONLY)), manifest=set_manifest(sensor="kinect_v2"))  # fmt: skip
     _, row = _ingest(case, tmp_path)
-    assert (row["status"], row["reason_code"], row["sensor"]) == (QUARANTINED, "joint_never_tracked", "kinect_v2")
+    assert (row["status"], row["reason_code"], row["sensor"]) == (
+        QUARANTINED,
+        "joint_never_tracked",
+        "kinect_v2",
+    )
