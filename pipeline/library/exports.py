@@ -1,25 +1,31 @@
 """Exports of a library trajectory for NAOqi, Webots, ROS and Parquet.
 
-A *library trajectory* is a DataFrame with ``time_s`` (seconds, strictly increasing,
-float64) and the 24 :data:`~pipeline.joints.NAO_JOINTS` (radians, float32), as built by
-:func:`library_trajectory`. L/RHipYawPitch are one motor on the robot, so the library
-sets ``RHipYawPitch = LHipYawPitch``.
+A *library trajectory* is a DataFrame with ``time_s`` (seconds from the start of the
+export, ≥ 0, strictly increasing, float64) and the 24 :data:`~pipeline.joints.NAO_JOINTS`
+(radians, float32), as built by :func:`library_trajectory` from the retimed trajectory of
+:func:`pipeline.library.retime.playable_trajectory`, whose first row is StandInit at
+t = 0. L/RHipYawPitch are one motor on the robot, so the library sets
+``RHipYawPitch = LHipYawPitch``. Every file is written with the trajectory's times
+(measured from its first row, which is t = 0 for a retimed trajectory); no lead-in is
+added by default (the retimed trajectory holds it; ``lead_in_s`` is an optional offset).
 
 Formats (docs/LIBRARY.md):
 
 * **NAOqi** ``naoqi.json``: the arguments of ``ALMotion.angleInterpolation(names,
   angleLists, timeLists, isAbsolute)``; 23 joints (``RHipYawPitch`` omitted: NAOqi drives
-  the shared motor through ``LHipYawPitch``); keyframe times = ``lead_in_s + (t − t0)``
-  (NAOqi requires times > 0; the robot moves from its current posture to the first pose
-  during the lead-in); times rounded to 1 µs, angles to 1e-7 rad.
+  the shared motor through ``LHipYawPitch``); keyframe times = ``time_s`` (+ an optional
+  extra ``lead_in_s``, default 0); NAOqi requires times > 0, so a keyframe at t = 0 (the
+  StandInit row: the robot is put in StandInit first, ``goToPosture("StandInit")``) is
+  left out; times rounded to 1 µs, angles to 1e-7 rad.
 * **Webots** ``<motion>.motion``: ``#WEBOTS_MOTION,V1.0,<joints>`` then
-  ``MM:SS:mmm,PoseN,<radians>`` rows from ``00:00:000``; all 24 joints (Webots' NAO has a
+  ``MM:SS:mmm,PoseN,<radians>`` rows at ``time_s`` (``00:00:000`` = StandInit); all 24 joints (Webots' NAO has a
   separate device per HipYawPitch); angles with 7 decimals. Webots stores times in whole
   milliseconds and rejects a non-increasing sequence, so frames whose time rounds to the
   same millisecond as an earlier kept frame are dropped (the first one is kept); every
   line is shorter than Webots' 4,096-byte line buffer.
 * **ROS** ``ros_trajectory.json``: the fields of ``trajectory_msgs/JointTrajectory``
-  (ROS 1 naming: ``time_from_start`` = ``{"secs", "nsecs"}``), 24 joints, times as NAOqi's.
+  (ROS 1 naming: ``time_from_start`` = ``{"secs", "nsecs"}``), 24 joints, times =
+  ``time_s`` (+ the optional ``lead_in_s``), the t = 0 point included.
 * **Parquet** ``trajectory.parquet``: the library trajectory itself.
 """
 
@@ -48,8 +54,9 @@ WEBOTS_MAX_LINE_CHARS = 4094
 WEBOTS_HEADER = "#WEBOTS_MOTION,V1.0"
 #: Decimal places of angles in the text exports (precision 5e-8 rad).
 ANGLE_DECIMALS = 7
-#: Default NAOqi / ROS lead-in, seconds (LibrarySettings.lead_in_s).
-DEFAULT_LEAD_IN_S = 0.5
+#: Extra NAOqi / ROS time offset, seconds: 0, the retimed trajectory starts with its own
+#: lead-in from StandInit.
+DEFAULT_LEAD_IN_S = 0.0
 
 FILE_NAMES = {
     "parquet": "trajectory.parquet",
@@ -111,12 +118,14 @@ def library_trajectory(angles: pd.DataFrame, time_s: np.ndarray | None = None) -
 
 
 def _check_trajectory(traj: pd.DataFrame) -> tuple[np.ndarray, pd.DataFrame]:
+    """Times from the first row (s, strictly increasing; a retimed trajectory already starts
+    at 0, StandInit) and the frame."""
     if "time_s" not in traj.columns:
         raise DataContractError("library trajectory lacks time_s")
     t = traj["time_s"].to_numpy(dtype=np.float64)
     if t.size < 1 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
         raise DataContractError("library trajectory times must be finite and strictly increasing")
-    return t - t[0], traj
+    return t - t[0], traj.reset_index(drop=True)
 
 
 def _first_of_each_tick(ticks: np.ndarray) -> np.ndarray:
@@ -136,21 +145,30 @@ def naoqi_payload(traj: pd.DataFrame, lead_in_s: float = DEFAULT_LEAD_IN_S) -> d
     traj : DataFrame
         From :func:`library_trajectory`.
     lead_in_s : float
-        Time of the first keyframe, seconds (> 0).
+        Extra offset added to every time, seconds (≥ 0; default 0).
 
     Returns
     -------
     dict
         ``{"names": [23 joints], "angleLists": [[rad, ...] per joint], "timeLists": [[s, ...]
         per joint], "isAbsolute": true}``; every time list is the same, strictly increasing
-        and starts at ``lead_in_s``.
+        and > 0 (a keyframe at t = 0, the StandInit start, is left out).
+
+    Raises
+    ------
+    ValueError
+        Negative ``lead_in_s``.
+    DataContractError
+        No keyframe after t = 0.
     """
-    if lead_in_s <= 0:
-        raise ValueError("NAOqi keyframe times must be > 0: lead_in_s must be > 0")
-    rel, traj = _check_trajectory(traj)
-    ticks = np.round(rel * 1e6).astype(np.int64)  # microseconds
-    keep = _first_of_each_tick(ticks)
-    times = np.round(lead_in_s + ticks[keep] / 1e6, 6).tolist()
+    if lead_in_s < 0:
+        raise ValueError("lead_in_s must be ≥ 0")
+    t, traj = _check_trajectory(traj)
+    ticks = np.round((t + lead_in_s) * 1e6).astype(np.int64)  # microseconds
+    keep = _first_of_each_tick(ticks) & (ticks > 0)
+    if not keep.any():
+        raise DataContractError("NAOqi export needs a keyframe after t = 0")
+    times = np.round(ticks[keep] / 1e6, 6).tolist()
     values = traj.loc[keep, list(NAOQI_JOINTS)].to_numpy()
     return {
         "names": list(NAOQI_JOINTS),
@@ -191,8 +209,8 @@ def webots_motion_text(traj: pd.DataFrame, joints: tuple[str, ...] = NAO_JOINTS)
     DataContractError
         A line would exceed :data:`WEBOTS_MAX_LINE_CHARS`.
     """
-    rel, traj = _check_trajectory(traj)
-    ms = np.round(rel * 1000.0).astype(np.int64)
+    t, traj = _check_trajectory(traj)
+    ms = np.round(t * 1000.0).astype(np.int64)
     keep = _first_of_each_tick(ms)
     values = traj.loc[keep, list(joints)].to_numpy(dtype=np.float64)
     cells = np.char.mod(f"%.{ANGLE_DECIMALS}f", values)
@@ -218,7 +236,7 @@ def ros_trajectory_payload(
     traj : DataFrame
         From :func:`library_trajectory`.
     lead_in_s : float
-        ``time_from_start`` of the first point, seconds (≥ 0).
+        Extra offset added to every ``time_from_start``, seconds (≥ 0; default 0).
     frame_id : str
         ``header.frame_id``.
 
@@ -231,8 +249,8 @@ def ros_trajectory_payload(
     """
     if lead_in_s < 0:
         raise ValueError("lead_in_s must be ≥ 0")
-    rel, traj = _check_trajectory(traj)
-    ns = np.round((rel + lead_in_s) * 1e9).astype(np.int64)
+    t, traj = _check_trajectory(traj)
+    ns = np.round((t + lead_in_s) * 1e9).astype(np.int64)
     keep = _first_of_each_tick(ns)
     secs, nsecs = np.divmod(ns[keep], 1_000_000_000)
     values = np.round(traj.loc[keep, list(NAO_JOINTS)].to_numpy(dtype=np.float64), ANGLE_DECIMALS)

@@ -32,7 +32,7 @@ from pipeline.library.parsers import (
 )
 
 
-def random_angles(n: int, seed: int = 0, t0: float = 2.0, rate: float = 30.0) -> pd.DataFrame:
+def random_angles(n: int, seed: int = 0, t0: float = 0.0, rate: float = 30.0) -> pd.DataFrame:
     rng = np.random.default_rng(seed)
     lo = np.array([NAO_V5_LIMITS[j][0] for j in NAO_JOINTS])
     hi = np.array([NAO_V5_LIMITS[j][1] for j in NAO_JOINTS])
@@ -79,7 +79,8 @@ def test_parquet_round_trip_exact(tmp_path, traj):
 
 
 def test_naoqi_round_trip_and_rules(tmp_path, traj):
-    path = write_naoqi_json(tmp_path / "naoqi.json", traj, lead_in_s=0.5)
+    """Times are the trajectory's own; the t = 0 keyframe (StandInit) is left out (NAOqi: > 0)."""
+    path = write_naoqi_json(tmp_path / "naoqi.json", traj)
     raw = json.loads(path.read_text())
     assert set(raw) == {"names", "angleLists", "timeLists", "isAbsolute"}
     assert raw["isAbsolute"] is True
@@ -87,15 +88,20 @@ def test_naoqi_round_trip_and_rules(tmp_path, traj):
     assert len(raw["angleLists"]) == len(raw["timeLists"]) == len(NAOQI_JOINTS) == 23
     back = read_naoqi_json(path)
     times = back["time_s"].to_numpy()
-    assert times[0] == pytest.approx(0.5) and np.all(np.diff(times) > 0)
-    assert_allclose(times, 0.5 + traj["time_s"] - traj["time_s"].iloc[0], atol=1e-6)
+    assert times[0] == pytest.approx(1 / 30, abs=1e-6) and np.all(np.diff(times) > 0)
+    assert_allclose(times, traj["time_s"].iloc[1:], atol=1e-6)
     for j in NAOQI_JOINTS:
-        assert_allclose(back[j], traj[j], atol=1e-6)
+        assert_allclose(back[j], traj[j].iloc[1:], atol=1e-6)
 
 
-def test_naoqi_needs_positive_times(traj):
+def test_naoqi_offset_and_bad_offsets(traj):
+    shifted = naoqi_payload(traj, lead_in_s=0.5)
+    assert shifted["timeLists"][0][0] == pytest.approx(0.5)  # the t = 0 row kept, at 0.5 s
+    assert len(shifted["timeLists"][0]) == len(traj)
     with pytest.raises(ValueError):
-        naoqi_payload(traj, lead_in_s=0.0)
+        naoqi_payload(traj, lead_in_s=-0.1)
+    with pytest.raises(DataContractError, match="after t = 0"):
+        naoqi_payload(traj.iloc[:1])
 
 
 def test_webots_round_trip_and_rules(tmp_path, traj):
@@ -108,9 +114,7 @@ def test_webots_round_trip_and_rules(tmp_path, traj):
     back = read_webots_motion(path)
     assert list(back.columns) == ["time_s", "pose", *NAO_JOINTS]
     assert np.all(np.diff(back["time_s"]) > 0)
-    assert_allclose(
-        back["time_s"], np.round((traj["time_s"] - traj["time_s"].iloc[0]) * 1000) / 1000
-    )
+    assert_allclose(back["time_s"], np.round(traj["time_s"] * 1000) / 1000)
     for j in NAO_JOINTS:
         assert_allclose(back[j], traj[j], atol=1e-6)
 
@@ -182,14 +186,14 @@ def test_webots_parser_reads_short_times_and_stars(tmp_path):
 
 
 def test_ros_round_trip_and_rules(tmp_path, traj):
-    path = write_ros_trajectory(tmp_path / "ros.json", traj, lead_in_s=0.5)
+    path = write_ros_trajectory(tmp_path / "ros.json", traj)
     raw = json.loads(path.read_text())
     assert raw["joint_names"] == list(NAO_JOINTS)
     first = raw["points"][0]
     assert set(first) >= {"positions", "time_from_start"}
-    assert first["time_from_start"] == {"secs": 0, "nsecs": 500_000_000}
+    assert first["time_from_start"] == {"secs": 0, "nsecs": 0}  # StandInit at t = 0
     t40 = raw["points"][40]["time_from_start"]
-    assert (t40["secs"], t40["nsecs"]) == (1, 833_333_333)  # 0.5 + 40/30 s
+    assert (t40["secs"], t40["nsecs"]) == (1, 333_333_333)  # 40/30 s
     back = read_ros_trajectory(path)
     assert np.all(np.diff(back["time_s"]) > 0)
     for j in NAO_JOINTS:
@@ -226,6 +230,25 @@ def test_export_entry_writes_four_files_with_relative_paths(tmp_path, traj):
         "ros": "jumping_jack/ros_trajectory.json",
     }
     assert all((tmp_path / rel).is_file() for rel in files.values())
+
+
+def test_exports_of_a_retimed_trajectory_share_its_times(tmp_path):
+    """Every file carries the retimed trajectory's own times: StandInit at t = 0 first."""
+    from pipeline.library.retime import playable_trajectory
+    from pipeline.robot import STAND_INIT
+
+    raw = random_angles(20)
+    raw[list(NAO_JOINTS)] = raw[list(NAO_JOINTS)].to_numpy() * 0.05
+    rt, _ = playable_trajectory(raw)
+    files = export_entry(library_trajectory(rt), tmp_path, "m")
+    webots = read_webots_motion(tmp_path / files["webots"])
+    ros = read_ros_trajectory(tmp_path / files["ros"])
+    naoqi = read_naoqi_json(tmp_path / files["naoqi"])
+    assert webots["time_s"].iloc[0] == 0.0 and ros["time_s"].iloc[0] == 0.0
+    assert_allclose(ros["time_s"], rt["time_s"], atol=1e-9)
+    assert_allclose(naoqi["time_s"], rt["time_s"].iloc[1:], atol=1e-6)
+    for j in NAO_JOINTS:
+        assert webots[j].iloc[0] == pytest.approx(STAND_INIT[j], abs=1e-6)
 
 
 def test_motion_slug():
