@@ -249,6 +249,10 @@ class ContactsSettings(_Section):
     speed_on_mps: float = Field(0.3, gt=0)
     #: ... and a foot faster than this is off the floor, m/s.
     speed_off_mps: float = Field(0.8, gt=0)
+    #: A foot that moves more than this along the floor within ``slip_window_s`` is off
+    #: the floor (a loaded foot does not slide), metres, seconds.
+    slip_m: float = Field(0.10, gt=0)
+    slip_window_s: float = Field(0.5, gt=0)
     #: Contact or swing phases shorter than this are merged into their neighbours, seconds.
     min_phase_s: float = Field(0.1, ge=0)
     #: Savitzky-Golay window (order 2) for foot positions and speeds, seconds.

@@ -21,10 +21,11 @@ off is flight. The rule (docs/PREPROCESS.md, "Foot contacts"):
    within ``hand_clearance_m`` of the foot, the measurement is not used: the contact
    state is carried over from the last reliable frame (contact before the first).
 5. **Hysteresis.** A foot touches down when its lift is below ``height_on_m`` and its
-   speed below ``speed_on_mps``; it lifts off when its lift exceeds ``height_off_m`` or
-   its speed exceeds ``speed_off_mps`` (on < off: noise near one threshold cannot
-   toggle the state). Phases shorter than ``min_phase_s`` are merged into their
-   neighbours.
+   speed below ``speed_on_mps``; it lifts off when its lift exceeds ``height_off_m``,
+   its speed exceeds ``speed_off_mps`` or it slides more than ``slip_m`` along the
+   floor within ``slip_window_s`` (a loaded foot does not slide; :func:`foot_slip`).
+   On < off, so noise near one threshold cannot toggle the state. Phases shorter
+   than ``min_phase_s`` are merged into their neighbours.
 
 Everything is vectorised over frames (no per-frame Python loop).
 """
@@ -35,11 +36,11 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from pipeline.config import ContactsSettings
 from pipeline.joints import JOINT_INDEX
 from pipeline.preprocess.holds import fill_from_nearest, hold_previous
+from pipeline.preprocess.savgol import savgol_filter  # numpy operators, same results as SciPy
 
 SIDES = ("Left", "Right")
 #: Floor sources: the sensor's own plane, or a fit to the skeleton.
@@ -407,6 +408,38 @@ def _speeds(velocity: np.ndarray) -> np.ndarray:
         ])  # fmt: skip
 
 
+def foot_slip(
+    smoothed: np.ndarray,
+    up: np.ndarray,
+    dt: float,
+    window_s: float,
+    reliable: np.ndarray | None = None,
+) -> np.ndarray:
+    """Horizontal displacement of each foot across a centred window, metres, shape (n, 2).
+
+    A foot bearing load does not slide: its displacement along the floor between
+    ``t − window_s/2`` and ``t + window_s/2`` (the smaller of its Ankle and Foot joints')
+    stays at the sensor noise. NaN where unknown or where either end of the window is
+    not ``reliable`` (shape (n, 2), optional).
+    """
+    n = smoothed.shape[0]
+    half = max(int(round(0.5 * window_s / dt)), 1)
+    i = np.arange(n)
+    i0, i1 = np.clip(i - half, 0, n - 1), np.clip(i + half, 0, n - 1)
+    out = np.full((n, 2), np.nan)
+    with np.errstate(invalid="ignore"):
+        for k, side in enumerate(SIDES):
+            moves = []
+            for name in (f"Ankle{side}", f"Foot{side}"):
+                d = _joint(smoothed, name)[i1] - _joint(smoothed, name)[i0]
+                d = d - (d @ up)[:, None] * up
+                moves.append(np.linalg.norm(d, axis=1))
+            out[:, k] = np.fmin(*moves)
+    if reliable is not None:
+        out[~(reliable[i0] & reliable[i1])] = np.nan
+    return out
+
+
 def _foot_signals(
     smoothed: np.ndarray, velocity: np.ndarray, floor: Floor, usable: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -475,8 +508,10 @@ def foot_contacts(
     lift, speed = _foot_signals(smoothed, velocity, floor, standing)
     with np.errstate(invalid="ignore"):
         reliable = reliable & (lift >= -s.max_sink_m)
+        slip = foot_slip(smoothed, floor.normal, dt, s.slip_window_s, reliable)
         enter = reliable & (lift < s.height_on_m) & (speed < s.speed_on_mps)
-        leave = reliable & ~enter & ((lift > s.height_off_m) | (speed > s.speed_off_mps))
+        moved = (lift > s.height_off_m) | (speed > s.speed_off_mps) | (slip > s.slip_m)
+        leave = reliable & ~enter & moved
     state = hysteresis(enter, leave, initial=True)
     min_frames = int(round(s.min_phase_s / dt)) if dt > 0 else 1
     left = merge_short_phases(state[:, 0], min_frames)

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
-from pipeline.atomic import write_json_atomic
+from pipeline.atomic import write_json_atomic, write_with_atomic
 from pipeline.config import SynthSettings
 from pipeline.errors import ConfigError
 from pipeline.ingest.canonical import manifest_row, write_canonical_csv, write_manifest
@@ -211,6 +212,80 @@ def simulate_recording(
     return Simulation(rec, subj, plan, placement, t, keep, channels, body, kinect, out)
 
 
+#: A swing foot whose Ankle, Foot or heel point is more than this from where it is
+#: planted (world frame, noise-free) is off the floor in the ground truth, metres.
+CONTACT_TOLERANCE_M = 0.01
+#: Columns of ``<id>.contacts.csv`` (contract C1).
+CONTACT_CSV_COLUMNS = ("frame_time_s", "contact_left", "contact_right")
+
+
+def ground_truth_contacts(sim: Simulation, tolerance_m: float = CONTACT_TOLERANCE_M) -> np.ndarray:
+    """The generator's own foot contacts, per nominal frame.
+
+    A planted foot (``plan.planted``) never moves: in contact throughout. The swing
+    leg's foot starts planted (leg channels are changes from the planted posture and
+    start at 0) and is in contact while its Ankle, Foot and heel points stay within
+    ``tolerance_m`` of their planted positions (the first frame's).
+
+    Parameters
+    ----------
+    sim : Simulation
+    tolerance_m : float
+        Metres.
+
+    Returns
+    -------
+    ndarray, shape (n_nominal, 2), bool
+        Left, right; rows for ``sim.time_s`` (use ``sim.keep`` for the delivered frames).
+    """
+    from pipeline.joints import JOINT_INDEX
+
+    out = np.ones((sim.time_s.shape[0], 2), dtype=bool)
+    for k, side in enumerate(("Left", "Right")):
+        if sim.plan.planted[k]:
+            continue
+        pts = np.stack(
+            [sim.body.positions[:, JOINT_INDEX[f"Ankle{side}"]],
+             sim.body.positions[:, JOINT_INDEX[f"Foot{side}"]], sim.body.heels[:, k]], axis=1,
+        )  # fmt: skip
+        moved = np.linalg.norm(pts - pts[:1], axis=2).max(axis=1)
+        out[:, k] = moved <= tolerance_m
+    return out
+
+
+def contacts_table(sim: Simulation) -> pd.DataFrame:
+    """``<id>.contacts.csv`` content: the delivered frames' times and 0/1 contacts."""
+    gt = ground_truth_contacts(sim)[sim.keep]
+    return pd.DataFrame(
+        {"frame_time_s": sim.time_s[sim.keep], "contact_left": gt[:, 0].astype(np.int8),
+         "contact_right": gt[:, 1].astype(np.int8)},
+        columns=list(CONTACT_CSV_COLUMNS),
+    )  # fmt: skip
+
+
+def contacts_path(recording_path: str | Path) -> Path:
+    """``<id>.contacts.csv`` beside ``<id>.csv``."""
+    p = Path(recording_path)
+    return p.with_name(f"{p.stem}.contacts.csv")
+
+
+def write_contacts_csv(sim: Simulation, recording_path: str | Path) -> Path:
+    """Write the ground-truth contacts of ``sim`` beside its recording CSV, atomically."""
+    table = contacts_table(sim)
+    return write_with_atomic(
+        contacts_path(recording_path),
+        lambda tmp: table.to_csv(tmp, index=False, float_format="%.5f"),
+    )
+
+
+def read_contacts_csv(path: str | Path) -> pd.DataFrame:
+    """Read a ``<id>.contacts.csv`` (``frame_time_s`` float, contacts as bool)."""
+    df = pd.read_csv(path)
+    for c in CONTACT_CSV_COLUMNS[1:]:
+        df[c] = df[c].astype(bool)
+    return df
+
+
 def generate_recording(
     seed: int, subject_index: int, motion: str, repetition: int, **kwargs
 ) -> Recording:
@@ -237,20 +312,39 @@ def iter_corpus(
     sensor_model: SensorModel | None = None,
 ) -> Iterator[tuple[Subject, CameraPlacement, list[Recording]]]:
     """Yield ``(subject, session, [Recording, ...])`` per subject, motions × repetitions in order."""
+    for subj, session, sims in iter_simulations(
+        subjects, repetitions, seed, motions=motions, clean=clean, population=population,
+        camera=camera, sensor_model=sensor_model,
+    ):  # fmt: skip
+        yield subj, session, [sim.recording for sim in sims]
+
+
+def iter_simulations(
+    subjects: int = 10,
+    repetitions: int = 6,
+    seed: int = 0,
+    *,
+    motions: Sequence[str] | None = None,
+    clean: bool = False,
+    population: PopulationModel | None = None,
+    camera: CameraModel | None = None,
+    sensor_model: SensorModel | None = None,
+) -> Iterator[tuple[Subject, CameraPlacement, list[Simulation]]]:
+    """As :func:`iter_corpus`, with the whole :class:`Simulation` of each recording."""
     if subjects < 1 or repetitions < 1:
         raise ConfigError("subjects and repetitions must be ≥ 1")
     chosen = _motions(motions)
     for s in range(1, subjects + 1):
         subj = make_subject(seed, s, subjects, population, camera)
-        recs = [
+        sims = [
             simulate_recording(
                 seed, s, motion, r, n_subjects=subjects, clean=clean, population=population,
                 camera=camera, sensor_model=sensor_model, made_subject=subj,
-            ).recording
+            )
             for motion in chosen
             for r in range(1, repetitions + 1)
         ]  # fmt: skip
-        yield subj[0], subj[1], recs
+        yield subj[0], subj[1], sims
 
 
 def generate_corpus(
@@ -358,8 +452,10 @@ def write_corpus(
 ) -> Path:
     """Generate the corpus and write it as canonical CSVs + ``manifest.csv`` + ``generator.json``.
 
-    Files are written atomically; ``syn_*.csv`` files of an earlier, larger corpus that
-    are not part of this one are removed so the folder matches its manifest.
+    Beside each ``<id>.csv`` goes ``<id>.contacts.csv``, the generator's ground-truth
+    foot contacts (:func:`contacts_table`; ingest skips these sidecars). Files are
+    written atomically; ``syn_*.csv`` files (and sidecars) of an earlier, larger corpus
+    that are not part of this one are removed so the folder matches its manifest.
 
     Parameters
     ----------
@@ -380,14 +476,16 @@ def write_corpus(
     sensor_model = sensor_model or SensorModel()
     chosen = _motions(motions)
     rows, subject_info = [], []
-    for subj, session, recs in iter_corpus(
+    for subj, session, sims in iter_simulations(
         subjects, repetitions, seed, motions=chosen, clean=clean, population=population,
         camera=camera, sensor_model=sensor_model,
     ):  # fmt: skip
-        for rec in recs:
-            rel = f"{rec.recording_id}.csv"
-            write_canonical_csv(rec, out / rel)
-            rows.append(manifest_row(rec, rel))
+        recs = [sim.recording for sim in sims]
+        for sim in sims:
+            rel = f"{sim.recording.recording_id}.csv"
+            write_canonical_csv(sim.recording, out / rel)
+            write_contacts_csv(sim, out / rel)
+            rows.append(manifest_row(sim.recording, rel))
         subject_info.append(subj.to_dict() | {"camera_session": session.to_dict()})
         if progress:
             frames = sum(r.n_frames for r in recs)
@@ -403,7 +501,8 @@ def write_corpus(
     write_json_atomic(out / "generator.json", params)
     current = {r["path"] for r in rows}
     for stale in sorted(out.glob("syn_*.csv")):
-        if stale.name not in current and RECORDING_ID_RE.match(stale.stem):
+        stem = stale.name.removesuffix(".csv").removesuffix(".contacts")
+        if f"{stem}.csv" not in current and RECORDING_ID_RE.match(stem):
             stale.unlink()
     return manifest
 
