@@ -1,7 +1,8 @@
 """The end-to-end flow behind ``make run`` / ``kinect-nao run``.
 
 synthetic corpus (if ``data/raw`` holds no recordings) → ingest + preprocess →
-train and evaluate (CNN, HMM, MLP) → ABTN balance → motion library → report.
+train and evaluate (CNN, HMM, MLP) → ABTN balance → motion library (physics-gated) →
+physics table (raw / ABTN / planned in simulation) → report.
 Each stage is a subflow; every stage can also be run on its own from the CLI.
 """
 
@@ -15,6 +16,7 @@ from prefect import flow
 from flows.balance import balance_flow
 from flows.common import dataset_name_for, say, task_runner_for
 from flows.library import library_flow
+from flows.physics import physics_flow
 from flows.preprocess import preprocess_flow
 from flows.report import report_flow
 from flows.train import train_flow
@@ -63,6 +65,7 @@ def end_to_end_flow(
     train = train_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset)
     balance = balance_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset)
     library = library_flow(settings, dataset)
+    physics = physics_flow.with_options(task_runner=task_runner_for(settings))(settings, dataset)
     report = report_flow(settings, primary_dataset=dataset)
     return {
         "dataset": dataset,
@@ -70,6 +73,7 @@ def end_to_end_flow(
         "train": train,
         "balance": balance,
         "library": library,
+        "physics": physics,
         "report": report,
     }
 

@@ -1,4 +1,4 @@
-"""The seven sections of the report, built from :class:`~pipeline.report.load.ReportData`.
+"""The sections of the report, built from :class:`~pipeline.report.load.ReportData`.
 
 Each ``*_section(data, figures_dir)`` returns a :class:`~pipeline.report.document.Section`
 and writes its figures into ``figures_dir``. A section whose input does not exist says
@@ -19,6 +19,7 @@ from pipeline.report import tables_stages as ts
 from pipeline.report.document import Block, FigureRef, Heading, Paragraph, Section
 from pipeline.report.load import SYNTHETIC_LABEL, ReportData, is_synthetic_name, sha256_of
 from pipeline.report.paper import PAPER_CITATION, PAPER_LABEL
+from pipeline.report.physics import physics_blocks
 
 NOT_RUN = "Not run in this configuration"
 
@@ -299,6 +300,13 @@ def balance_section(data: ReportData, fig_dir: Path) -> Section:
     return sec
 
 
+def balance_and_physics_section(data: ReportData, fig_dir: Path) -> Section:
+    """(6) The balance section, then the physics check (falls, slip, lift) where it ran."""
+    sec = balance_section(data, fig_dir)
+    sec.blocks += physics_blocks(data, fig_dir)
+    return sec
+
+
 # --- (7) motion library ----------------------------------------------------------------------
 
 
@@ -353,13 +361,13 @@ SECTION_BUILDERS = (
     training_section,
     confusion_section,
     experiments_section,
-    balance_section,
+    balance_and_physics_section,
     library_section,
 )
 
 
 def build_sections(data: ReportData, fig_dir: Path) -> list[Section]:
-    """All seven sections in order, writing their figures into ``fig_dir``."""
+    """All sections in order, writing their figures into ``fig_dir``."""
     fig_dir.mkdir(parents=True, exist_ok=True)
     return [build(data, fig_dir) for build in SECTION_BUILDERS]
 

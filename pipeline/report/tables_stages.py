@@ -220,6 +220,10 @@ def library_entries_table(data: ReportData) -> Table:
                 str(e.get("reason", "")),
             ]
         )
+    for u in lib.get("unavailable") or []:  # no candidate passed the physics check
+        rows.append(
+            [str(u.get("motion")), "not exported", *[MISSING] * 7, str(u.get("reason", ""))]
+        )
     return Table(
         key="library-entries",
         caption=_library_caption(data, "chosen exemplar per motion and its score"),
