@@ -389,7 +389,7 @@ class BalanceSettings(_Section):
     #: Planned: single-support runs shorter than this keep both feet down, s.
     min_single_s: float = Field(0.2, ge=0)
     #: Planned: double support kept at each recording's start and end (lead-in time), s.
-    min_lead_s: float = Field(0.3, ge=0)
+    min_lead_s: float = Field(0.5, ge=0)
     #: Planned: Gaussian smoothing (sigma) of the motion's own CoM, s.
     smooth_s: float = Field(0.1, ge=0)
     #: Planned: most Gauss-Newton iterations of the leg IK per frame.

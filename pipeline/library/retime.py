@@ -289,3 +289,46 @@ def playable_trajectory(
     traj = pd.DataFrame(out, columns=list(NAO_JOINTS))
     traj.insert(0, "time_s", grid)
     return traj, info
+
+
+#: Columns :func:`retime_table` adds per recording (prefixed ``retime_``).
+RETIME_COLUMNS: tuple[str, ...] = tuple(f"retime_{f.name}" for f in fields(RetimeInfo))
+
+
+def retime_table(balanced: pd.DataFrame, settings: Any | None = None) -> pd.DataFrame:
+    """:class:`RetimeInfo` of every recording of a balanced frame table.
+
+    Parameters
+    ----------
+    balanced : DataFrame
+        ``recording_id``, ``time_s`` and the NAO joints, rows of a recording in time order.
+    settings : Settings or RetimeSettings, optional
+
+    Returns
+    -------
+    DataFrame
+        ``recording_id`` then :data:`RETIME_COLUMNS`, one row per recording (sorted).
+    """
+    rows = []
+    for rid, g in balanced.groupby("recording_id", sort=True):
+        _, info = playable_trajectory(g, settings)
+        rows.append({"recording_id": rid, **{f"retime_{k}": v for k, v in info.__dict__.items()}})
+    return pd.DataFrame(rows, columns=["recording_id", *RETIME_COLUMNS])
+
+
+def balance_and_retime(
+    frames: pd.DataFrame, settings: Any
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Balance every recording (:func:`pipeline.robot.balance_recordings`) and add its retime info.
+
+    Returns
+    -------
+    balanced, report, per_recording : DataFrame
+        As :func:`~pipeline.robot.summary.balance_recordings`; ``per_recording`` gains
+        :data:`RETIME_COLUMNS`.
+    """
+    from pipeline.robot.summary import balance_recordings
+
+    balanced, report, per_rec = balance_recordings(frames, settings.balance)
+    per_rec = per_rec.merge(retime_table(balanced, settings), on="recording_id", how="left")
+    return balanced, report, per_rec

@@ -8,8 +8,9 @@ both feet are down, and plans where the CoM's ground projection must be:
   midpoint of the mapped soles, smoothed over ``smooth_s``), clamped into the two-sole
   hull shrunk by ``com_margin_m``;
 * **before a foot lifts**: a minimum-jerk transfer of ``transfer_s`` seconds (shorter when
-  the double-support gap is shorter) to the centre of the stance sole, reached at the
-  first single-support frame;
+  the double-support gap is shorter: half of it between two runs, all the time since the
+  recording's start before the first run) to the centre of the stance sole, reached at
+  the first single-support frame;
 * **single support**: over the centre of the stance sole;
 * **after touch-down**: a minimum-jerk transfer back (same duration rule). Between two
   single-support runs on the same foot with a gap shorter than two transfers, the CoM
@@ -173,7 +174,7 @@ def planned_phases(
     time_s: np.ndarray,
     groups: np.ndarray,
     min_single_s: float = 0.2,
-    min_lead_s: float = 0.3,
+    min_lead_s: float = 0.5,
 ) -> np.ndarray:
     """Make a support-phase sequence plannable (module docstring).
 
@@ -202,7 +203,9 @@ def planned_phases(
     out[(t - t0 < min_lead_s) | (t1 - t < min_lead_s)] = DOUBLE
     starts, lengths = _run_table(out, groups)
     ends = starts + lengths - 1
-    dur = t[ends] - t[starts] + np.where(lengths > 1, (t[ends] - t[starts]) / (lengths - 1), 0.0)
+    span = t[ends] - t[starts]
+    step = np.divide(span, lengths - 1, out=np.zeros_like(span), where=lengths > 1)
+    dur = span + step  # the run's frames times one frame period
     short = (out[starts] != DOUBLE) & (dur < min_single_s)
     out[np.repeat(short, lengths)] = DOUBLE
     return out
@@ -272,9 +275,13 @@ def transfer_weights(
     gap = np.where(has_e & has_s, ts - te, np.inf)
     same = has_e & has_s & (se == ss)
     ramp = np.minimum(transfer_s, np.where(same, np.inf, gap / 2))
-    ramp = np.maximum(ramp, 1e-9)
-    w_end = np.where(has_e, 1.0 - min_jerk((t - te) / ramp), 0.0)
-    w_start = np.where(has_s, min_jerk(1.0 - (ts - t) / ramp), 0.0)
+    # the first transfer starts no earlier than the recording, the last ends by its end
+    g = pd.Series(t).groupby(groups)
+    t_first, t_last = g.transform("min").to_numpy(), g.transform("max").to_numpy()
+    ramp_s = np.maximum(np.where(has_e, ramp, np.minimum(transfer_s, ts - t_first)), 1e-9)
+    ramp_e = np.maximum(np.where(has_s, ramp, np.minimum(transfer_s, t_last - te)), 1e-9)
+    w_end = np.where(has_e, 1.0 - min_jerk((t - te) / ramp_e), 0.0)
+    w_start = np.where(has_s, min_jerk(1.0 - (ts - t) / ramp_s), 0.0)
     stay = same & (gap < 2 * transfer_s)
     w_end = np.where(stay, 1.0, w_end)
     w_start = np.where(stay, 0.0, w_start)

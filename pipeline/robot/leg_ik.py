@@ -27,10 +27,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pipeline.joints import NAO_JOINTS
 from pipeline.robot.abtn import enforce_limits
 from pipeline.robot.angles import J
 from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
-from pipeline.robot.model import RobotModel
+from pipeline.robot.model import RobotModel, ankle_roll_limits
 from pipeline.robot.support import (
     DOUBLE,
     LEFT,
@@ -98,15 +99,40 @@ def _jacobian(q, phase, target_ref, width, model, r0):
     return (rp.reshape(n, k, -1) - r0[:, None, :]).transpose(0, 2, 1) / _FD
 
 
-def _gauss_newton_step(q, phase, target_ref, ref, model, width, regularisation):
-    """One damped Gauss-Newton step (n, 10) on the unknowns in play, clipped to ±_MAX_STEP."""
-    act = _active(phase)
-    r = _residuals(q, phase, target_ref, width, model)
-    jac = _jacobian(q, phase, target_ref, width, model, r) * act[:, None, :]
+def _bounds(q: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper limits (n, 10) of the unknowns at ``q`` (ankle roll: the pitch table)."""
+    lo = np.tile([model.limits[NAO_JOINTS[c]][0] for c in IK_COLUMNS], (len(q), 1))
+    hi = np.tile([model.limits[NAO_JOINTS[c]][1] for c in IK_COLUMNS], (len(q), 1))
+    for k, side in enumerate("LR"):
+        rlo, rhi = ankle_roll_limits(q[:, J[f"{side}AnklePitch"]], side, model)
+        lo[:, 5 * k + 4], hi[:, 5 * k + 4] = np.maximum(lo[:, 5 * k + 4], rlo), np.minimum(hi[:, 5 * k + 4], rhi)
+    return lo, hi
+
+
+def _solve(jac, r, q_cols, ref, act, regularisation):
+    jac = jac * act[:, None, :]
     jt = np.swapaxes(jac, 1, 2)
     lhs = jt @ jac + (regularisation + 1.0) * np.eye(len(IK_COLUMNS))
-    rhs = -(jt @ r[:, :, None])[:, :, 0] - regularisation * (q[:, IK_COLUMNS] - ref)
-    step = np.linalg.solve(lhs, (rhs * act)[:, :, None])[:, :, 0]
+    rhs = -(jt @ r[:, :, None])[:, :, 0] - regularisation * (q_cols - ref)
+    return np.linalg.solve(lhs, (rhs * act)[:, :, None])[:, :, 0]
+
+
+def _gauss_newton_step(q, phase, target_ref, ref, model, width, regularisation):
+    """One damped Gauss-Newton step (n, 10) on the unknowns in play, clipped to ±_MAX_STEP.
+
+    Unknowns sitting on a limit that the step would push further out are frozen and the
+    step is solved again without them (an active-set pass), so the free joints compensate
+    instead of the iteration stalling against the limit.
+    """
+    act = _active(phase)
+    r = _residuals(q, phase, target_ref, width, model)
+    jac = _jacobian(q, phase, target_ref, width, model, r)
+    step = _solve(jac, r, q[:, IK_COLUMNS], ref, act, regularisation)
+    lo, hi = _bounds(q, model)
+    x = q[:, IK_COLUMNS]
+    blocked = ((x <= lo + 1e-9) & (step < 0)) | ((x >= hi - 1e-9) & (step > 0))
+    if blocked.any():
+        step = _solve(jac, r, x, ref, act & ~blocked, regularisation)
     return np.clip(step, -_MAX_STEP, _MAX_STEP)
 
 

@@ -47,7 +47,7 @@ class PlannedOptions(NamedTuple):
     transfer_s: float = 0.6
     com_margin_m: float = 0.02
     min_single_s: float = 0.2
-    min_lead_s: float = 0.3
+    min_lead_s: float = 0.5
     smooth_s: float = 0.1
     ik_iterations: int = 40
 

@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from pipeline.atomic import write_with_atomic
 from pipeline.robot.angles import J, joint_matrix
+from pipeline.robot.com_plan import nominal_stance
 from pipeline.robot.kinematics import sole_transforms_matrix
 from pipeline.robot.model import robot_model
 from pipeline.robot.support import (
@@ -116,25 +117,85 @@ def plot_hip_ankle_roll(
     return _save(fig, path)
 
 
+def _sole_panel(ax, phase: str, m: np.ndarray, report_df: pd.DataFrame, q_bal: np.ndarray,
+                model) -> None:  # fmt: skip
+    """One support phase's panel: sole outline(s), CoM (and ZMP) tracks in its reference sole frame."""
+    code = {"double": DOUBLE, "left": LEFT, "right": RIGHT}[phase]
+    foot = "right" if code == RIGHT else "left"
+    outline = np.vstack([sole_outline(foot), sole_outline(foot)[:1]])
+    ax.fill(outline[:, 1] * 1000, outline[:, 0] * 1000, color="#2ca02c", alpha=0.12)
+    ax.plot(outline[:, 1] * 1000, outline[:, 0] * 1000, color="#2ca02c", lw=1.2, label=f"{foot} sole")
+    if code == DOUBLE and m.any():
+        soles = sole_transforms_matrix(q_bal[m], model)
+        rel = relative_transform(soles[:, 0], soles[:, 1])
+        k = len(rel) // 2
+        pts = np.column_stack([sole_outline("right"), np.zeros(10)]) @ rel[k, :3, :3].T + rel[k, :3, 3]
+        pts = np.vstack([pts, pts[:1]])
+        ax.plot(pts[:, 1] * 1000, pts[:, 0] * 1000, color="#2ca02c", lw=1.0, ls="--", label="right sole")
+        hull = support_polygons(soles[k : k + 1], np.array([DOUBLE]))[0]
+        hull = np.vstack([hull, hull[:1]])
+        ax.fill(hull[:, 1] * 1000, hull[:, 0] * 1000, color="#2ca02c", alpha=0.08)
+        ax.plot(hull[:, 1] * 1000, hull[:, 0] * 1000, color="#2ca02c", lw=0.8, ls=":",
+                label="support polygon")  # fmt: skip
+    # the balance entry point reports world-frame tracks: move them into the reference sole
+    world = "zmp_x" in report_df.columns
+    dx, dy = nominal_stance(model).sole_offset[code] if world else (0.0, 0.0)
+    series = [("com_ground", "_before", "x", "#7f7f7f", "CoM before"),
+              ("com_ground", "", ".", _PHASE_COLOURS[phase], "CoM after")]  # fmt: skip
+    if world:
+        series.append(("zmp", "", "+", "#d62728", "ZMP after"))
+    for stem, when, marker, colour, label in series if m.any() else []:
+        x = report_df[f"{stem}_x{when}"].to_numpy()[m] - dx
+        y = report_df[f"{stem}_y{when}"].to_numpy()[m] - dy
+        ax.plot(y * 1000, x * 1000, marker, color=colour, ms=4, label=label)
+    ax.set_title(f"{phase} support ({int(m.sum())} frames)", fontsize=10)
+    ax.set_xlabel("y (mm, left +)")
+    ax.set_ylabel("x (mm, forward)")
+    ax.invert_xaxis()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+
+
+def _margin_panel(ax, t: np.ndarray, xlabel: str, support: np.ndarray, report_df: pd.DataFrame) -> None:
+    """Static (and ZMP) margins over time, infeasible frames marked."""
+    _shade_support(ax, t, support)
+    ax.axhline(0, color="black", lw=0.8)
+    ax.plot(t, report_df["margin_before"].to_numpy() * 1000, color="#7f7f7f", lw=1.2, label="margin before")
+    ax.plot(t, report_df["margin_after"].to_numpy() * 1000, color="#2ca02c", lw=1.6, label="margin after")
+    if "zmp_margin_after" in report_df.columns:
+        ax.plot(t, report_df["zmp_margin_after"].to_numpy() * 1000, color="#d62728", lw=1.0,
+                ls="--", label="ZMP margin after")  # fmt: skip
+    held = report_df["held"].to_numpy(dtype=bool) if "held" in report_df else np.zeros(len(t), bool)
+    if held.any():
+        ax.plot(t[held], report_df["margin_after"].to_numpy()[held] * 1000, "v", color="red", ms=4,
+                label="infeasible (held)")  # fmt: skip
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("stability margin (mm)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+
+
 def plot_com_track(
     raw_angles_df: pd.DataFrame,
     balanced_df: pd.DataFrame,
     report_df: pd.DataFrame,
     path: str | Path,
 ) -> Path:
-    """CoM ground track inside the support polygon, before and after ABTN.
+    """CoM ground track inside the support polygon, before and after balancing.
 
     One panel per support phase present, drawn in that phase's reference sole frame
     (stance sole; left sole in double support, with the right sole's outline of the
-    median double-support frame of the balanced pose), plus the stability margin over
-    time.
+    median double-support frame of the balanced pose), plus the stability margins over
+    time. Reports of :func:`pipeline.robot.balance_trajectory` (world frame, with ZMP)
+    and of :func:`pipeline.robot.abtn.abtn_balance` (reference sole frame) both work.
 
     Parameters
     ----------
     raw_angles_df, balanced_df : DataFrame
         Input and output angle tables (radians).
     report_df : DataFrame
-        Report of :func:`~pipeline.robot.abtn.balance_trajectory`.
+        The balance report.
     path : str or Path
         PNG to write.
 
@@ -150,78 +211,8 @@ def plot_com_track(
     model = robot_model()
     q_bal = joint_matrix(balanced_df)
     for col, phase in enumerate(phases):
-        ax = fig.add_subplot(gs[0, col])
-        m = support == phase
-        code = {"double": DOUBLE, "left": LEFT, "right": RIGHT}[phase]
-        foot = "right" if code == RIGHT else "left"
-        outline = np.vstack([sole_outline(foot), sole_outline(foot)[:1]])
-        ax.fill(outline[:, 1] * 1000, outline[:, 0] * 1000, color="#2ca02c", alpha=0.12)
-        ax.plot(
-            outline[:, 1] * 1000,
-            outline[:, 0] * 1000,
-            color="#2ca02c",
-            lw=1.2,
-            label=f"{foot} sole",
-        )
-        if code == DOUBLE and m.any():
-            soles = sole_transforms_matrix(q_bal[m], model)
-            rel = relative_transform(soles[:, 0], soles[:, 1])
-            k = len(rel) // 2
-            r = np.column_stack([sole_outline("right"), np.zeros(10)])
-            pts = r @ rel[k, :3, :3].T + rel[k, :3, 3]
-            pts = np.vstack([pts, pts[:1]])
-            ax.plot(
-                pts[:, 1] * 1000,
-                pts[:, 0] * 1000,
-                color="#2ca02c",
-                lw=1.0,
-                ls="--",
-                label="right sole",
-            )
-            hull = support_polygons(soles[k : k + 1], np.array([DOUBLE]))[0]
-            hull = np.vstack([hull, hull[:1]])
-            ax.fill(hull[:, 1] * 1000, hull[:, 0] * 1000, color="#2ca02c", alpha=0.08)
-            ax.plot(hull[:, 1] * 1000, hull[:, 0] * 1000, color="#2ca02c", lw=0.8, ls=":",
-                    label="support polygon")  # fmt: skip
-        if m.any():
-            ax.plot(report_df["com_ground_y_before"].to_numpy()[m] * 1000,
-                    report_df["com_ground_x_before"].to_numpy()[m] * 1000,
-                    "x", color="#7f7f7f", ms=4, label="CoM before")  # fmt: skip
-            ax.plot(report_df["com_ground_y"].to_numpy()[m] * 1000,
-                    report_df["com_ground_x"].to_numpy()[m] * 1000,
-                    ".", color=_PHASE_COLOURS[phase], ms=5, label="CoM after ABTN")  # fmt: skip
-        ax.set_title(f"{phase} support ({int(m.sum())} frames)", fontsize=10)
-        ax.set_xlabel("y (mm, left +)")
-        ax.set_ylabel("x (mm, forward)")
-        ax.invert_xaxis()
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left")
-    ax = fig.add_subplot(gs[1, :])
+        _sole_panel(fig.add_subplot(gs[0, col]), phase, support == phase, report_df, q_bal, model)
     t, xlabel = _time_axis(raw_angles_df if len(raw_angles_df) == len(report_df) else report_df)
-    _shade_support(ax, t, support)
-    ax.axhline(0, color="black", lw=0.8)
-    ax.plot(
-        t,
-        report_df["margin_before"].to_numpy() * 1000,
-        color="#7f7f7f",
-        lw=1.2,
-        label="margin before",
-    )
-    ax.plot(
-        t,
-        report_df["margin_after"].to_numpy() * 1000,
-        color="#2ca02c",
-        lw=1.6,
-        label="margin after ABTN",
-    )
-    held = report_df["held"].to_numpy(dtype=bool) if "held" in report_df else np.zeros(len(t), bool)
-    if held.any():
-        ax.plot(t[held], report_df["margin_after"].to_numpy()[held] * 1000, "v", color="red", ms=4,
-                label="infeasible (held)")  # fmt: skip
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("stability margin (mm)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    _margin_panel(fig.add_subplot(gs[1, :]), t, xlabel, support, report_df)
     fig.tight_layout()
     return _save(fig, path)

@@ -30,3 +30,13 @@ def test_figures_without_time_column_or_single_support(tmp_path) -> None:
         .read_bytes()
         .startswith(PNG)
     )
+
+
+def test_com_track_of_the_planned_balance(tmp_path) -> None:
+    from pipeline.robot import balance_trajectory
+    from tests.robot.conftest import synthetic_frames
+
+    raw = synthetic_frames("left_leg_side")
+    balanced, report = balance_trajectory(raw)
+    path = plot_com_track(raw, balanced, report, tmp_path / "planned.png")
+    assert path.read_bytes()[:8] == PNG
