@@ -62,9 +62,6 @@ STABILITY_KEYS: tuple[str, ...] = (
     "n_infeasible",
 )
 
-_MARGIN_BEFORE = ("margin_before_m", "margin_before")
-_MARGIN_AFTER = ("margin_after_m", "margin_after")
-
 #: Column order of candidates.csv (then any other input columns).
 CANDIDATE_COLUMNS: tuple[str, ...] = (
     "motion", "recording_id", "subject", "correct", "confidence", "eligible", "pool",
@@ -73,15 +70,6 @@ CANDIDATE_COLUMNS: tuple[str, ...] = (
     "duration_s", "min_margin_before_m", "min_margin_after_m", "fraction_inside_before",
     "fraction_inside_after", "n_infeasible",
 )  # fmt: skip
-
-
-def _column(report: pd.DataFrame, names: tuple[str, ...]) -> np.ndarray:
-    for name in names:
-        if name in report.columns:
-            return pd.to_numeric(report[name], errors="coerce").to_numpy(dtype=np.float64)
-    raise DataContractError(
-        f"balance report lacks a {names[0]!r} column (has {list(report.columns)})"
-    )
 
 
 def stability_figures(report: pd.DataFrame) -> dict[str, float | int]:
@@ -102,44 +90,21 @@ def stability_figures(report: pd.DataFrame) -> dict[str, float | int]:
         ≥ 0; NaN counts as outside) and ``n_infeasible`` (frames not feasible; without a
         ``feasible`` column, frames whose margin after is < 0 or NaN).
     """
-    before, after = _column(report, _MARGIN_BEFORE), _column(report, _MARGIN_AFTER)
-    if "feasible" in report.columns:
-        n_infeasible = int((~report["feasible"].fillna(False).astype(bool)).sum())
-    else:
-        n_infeasible = int((~(after >= 0)).sum())
+    from pipeline.robot.summary import stability_summary  # the one stability summary
 
-    def _min(x: np.ndarray) -> float:
-        return float(np.nanmin(x)) if np.isfinite(x).any() else float("nan")
-
-    def _inside(x: np.ndarray) -> float:
-        return float(np.mean(x >= 0)) if x.size else float("nan")
-
-    return {
-        "min_margin_before_m": _min(before),
-        "min_margin_after_m": _min(after),
-        "fraction_inside_before": _inside(before),
-        "fraction_inside_after": _inside(after),
-        "n_infeasible": n_infeasible,
-    }
+    for stem in ("margin_before", "margin_after"):
+        if stem not in report.columns and f"{stem}_m" not in report.columns:
+            raise DataContractError(
+                f"balance report lacks a {stem!r} column (has {list(report.columns)})"
+            )
+    summary = stability_summary(report).as_dict()
+    return {k: summary[k] for k in STABILITY_KEYS}
 
 
 def default_balance_fn(settings: Settings) -> BalanceFn:
     """``pipeline.robot.balance_trajectory`` bound to ``settings.balance`` (imported lazily)."""
-    import importlib
+    from pipeline.robot import balance_trajectory
 
-    balance_trajectory = None
-    for name in ("pipeline.robot", "pipeline.robot.balance", "pipeline.robot.abtn"):
-        try:
-            balance_trajectory = getattr(importlib.import_module(name), "balance_trajectory", None)
-        except ImportError:
-            continue
-        if balance_trajectory is not None:
-            break
-    if balance_trajectory is None:
-        raise PipelineError(
-            "the balance stage (pipeline.robot.balance_trajectory) is not available; "
-            "pass balance_fn= or balanced_by_recording="
-        )
     return lambda angles: balance_trajectory(angles, settings.balance)
 
 
