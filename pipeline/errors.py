@@ -33,7 +33,8 @@ class InputFileError(PipelineError):
 
     def __init__(self, path: str | Path, reason: str, code: str = "invalid") -> None:
         self.path = str(path)
-        self.reason = reason
+        # One line, always: the reason goes into a ledger cell and a terminal line.
+        self.reason = " ".join(str(reason).splitlines())
         self.code = code
         super().__init__(f"{self.path}: {reason}")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import io
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -110,7 +111,13 @@ def parse_csv_text(text: str, path: str | Path) -> pd.DataFrame:
             "malformed",
         )
     try:
-        frame = pd.read_csv(io.StringIO("\n".join(lines)), skipinitialspace=True, index_col=False)
+        # Fields were counted by commas: no quoting, so a stray quote cannot merge fields.
+        frame = pd.read_csv(
+            io.StringIO("\n".join(lines)),
+            skipinitialspace=True,
+            index_col=False,
+            quoting=csv.QUOTE_NONE,
+        )
     except pd.errors.EmptyDataError:
         raise InputFileError(path, "file is empty", "empty") from None
     except (pd.errors.ParserError, ValueError, UnicodeError) as exc:
