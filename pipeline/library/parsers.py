@@ -113,6 +113,38 @@ def _webots_ms(token: str) -> int | None:
     return v[0] * 60_000 + v[1] * 1000 + v[2]
 
 
+def _webots_tokens(line: str) -> list[str]:
+    return [tok for tok in re.split(r"[,\r]", line) if tok]
+
+
+def _webots_rows(
+    path: str | Path, lines: list[str], joints: list[str]
+) -> tuple[list[int], list[str], list[list[float]]]:
+    """Times (ms), pose names and values of the pose lines, checked as Webots' reader does."""
+    times: list[int] = []
+    poses: list[str] = []
+    values: list[list[float]] = []
+    for number, line in enumerate(lines[1:], start=2):
+        toks = _webots_tokens(line)
+        if not toks:
+            break
+        ms = _webots_ms(toks[0])
+        if ms is None:
+            raise _fail(path, f"line {number}: expected a time, found {toks[0]!r}")
+        if times and ms <= times[-1]:
+            raise _fail(path, f"line {number}: non-increasing time sequence")
+        if len(toks) != len(joints) + 2:
+            raise _fail(path, f"line {number}: {len(toks) - 2} values for {len(joints)} joints")
+        try:
+            row = [np.nan if tok == "*" else float(tok) for tok in toks[2:]]
+        except ValueError:
+            raise _fail(path, f"line {number}: non-numeric joint value") from None
+        times.append(ms)
+        poses.append(toks[1])
+        values.append(row)
+    return times, poses, values
+
+
 def read_webots_motion(path: str | Path) -> pd.DataFrame:
     """Read a Webots ``.motion`` file with the rules of Webots' own reader.
 
@@ -137,10 +169,7 @@ def read_webots_motion(path: str | Path) -> pd.DataFrame:
                 path, f"line {number} has {len(line)} characters (limit {WEBOTS_MAX_LINE_CHARS})"
             )
 
-    def tokens(line: str) -> list[str]:
-        return [tok for tok in re.split(r"[,\r]", line) if tok]
-
-    head = tokens(lines[0]) if lines else []
+    head = _webots_tokens(lines[0]) if lines else []
     if len(head) < 2 or head[0] != "#WEBOTS_MOTION":
         raise _fail(path, "invalid header (expected #WEBOTS_MOTION,V1.0,<joints>)")
     if head[1] != "V1.0":
@@ -148,27 +177,7 @@ def read_webots_motion(path: str | Path) -> pd.DataFrame:
     joints = head[2:]
     if not joints:
         raise _fail(path, "header names no joint")
-    times: list[int] = []
-    poses: list[str] = []
-    values: list[list[float]] = []
-    for number, line in enumerate(lines[1:], start=2):
-        toks = tokens(line)
-        if not toks:
-            break
-        ms = _webots_ms(toks[0])
-        if ms is None:
-            raise _fail(path, f"line {number}: expected a time, found {toks[0]!r}")
-        if times and ms <= times[-1]:
-            raise _fail(path, f"line {number}: non-increasing time sequence")
-        if len(toks) != len(joints) + 2:
-            raise _fail(path, f"line {number}: {len(toks) - 2} values for {len(joints)} joints")
-        try:
-            row = [np.nan if tok == "*" else float(tok) for tok in toks[2:]]
-        except ValueError:
-            raise _fail(path, f"line {number}: non-numeric joint value") from None
-        times.append(ms)
-        poses.append(toks[1])
-        values.append(row)
+    times, poses, values = _webots_rows(path, lines, joints)
     if not times:
         raise _fail(path, "no pose")
     df = pd.DataFrame(np.array(values, dtype=np.float64), columns=joints)

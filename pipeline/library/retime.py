@@ -213,6 +213,31 @@ def _stretch(path: np.ndarray, tau: np.ndarray, o: RetimeOptions) -> tuple[np.nd
     return t, q, tw, True
 
 
+def _compose(
+    q: np.ndarray, t: np.ndarray, stand: np.ndarray, o: RetimeOptions, model: RobotModel
+) -> tuple[np.ndarray, np.ndarray, int, float, int]:
+    """Lead-in + motion + return + hold as one path (m, 24) with nominal times (m,).
+
+    Returns the path, its times, the number of lead-in samples before the first frame, the
+    return duration (0 for "hold") and the number of hold samples.
+    """
+    vlim, amax = o.velocity_safety * VMAX, o.accel_limit_rad_s2
+    t_lead = min_jerk_duration(q[0] - stand, vlim, amax, o.min_lead_in_s)
+    lead = _bridge(stand, q[0], t_lead, o.rate_hz, model)
+    parts, taus = [lead[:-1], q], [np.linspace(0, t_lead, len(lead))[:-1], t + t_lead]
+    t_ret = 0.0
+    if o.end_pose == "return":
+        t_ret = min_jerk_duration(stand - q[-1], vlim, amax, o.min_lead_in_s)
+        ret = _bridge(q[-1], stand, t_ret, o.rate_hz, model)
+        parts.append(ret[1:])
+        taus.append(taus[-1][-1] + np.linspace(0, t_ret, len(ret))[1:])
+    end = np.concatenate(taus)[-1]
+    hold_n = max(1, int(round(o.end_hold_s * o.rate_hz))) if o.end_hold_s > 0 else 0
+    parts.append(np.repeat(parts[-1][-1:], hold_n, axis=0))
+    taus.append(end + np.arange(1, hold_n + 1) * (o.end_hold_s / max(hold_n, 1)))
+    return np.concatenate(parts), np.concatenate(taus), len(lead) - 1, t_ret, hold_n
+
+
 def _source(balanced_df: pd.DataFrame, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
     missing = [j for j in NAO_JOINTS if j not in balanced_df.columns]
     if missing or "time_s" not in balanced_df.columns or len(balanced_df) < 1:
@@ -251,29 +276,15 @@ def playable_trajectory(
     o = RetimeOptions.from_settings(settings)
     model = model or robot_model()
     t, q = _source(balanced_df, model)
-    vlim, amax = o.velocity_safety * VMAX, o.accel_limit_rad_s2
+    vlim = o.velocity_safety * VMAX
     dt = np.diff(t)
     before = float(np.max(np.abs(np.diff(q, axis=0)) / dt[:, None] / VMAX)) if len(q) > 1 else 0.0
     q, n_jumps = smooth_jumps(q, dt, vlim, o.jump_ratio, o.jump_half_frames) if len(q) > 2 else (q, 0)
     stand = enforce_limits(stand_init_vector()[None], model)[0]
-    t_lead = min_jerk_duration(q[0] - stand, vlim, amax, o.min_lead_in_s)
-    lead = _bridge(stand, q[0], t_lead, o.rate_hz, model)
-    parts, taus = [lead[:-1], q], [np.linspace(0, t_lead, len(lead))[:-1], t + t_lead]
-    t_ret = 0.0
-    if o.end_pose == "return":
-        t_ret = min_jerk_duration(stand - q[-1], vlim, amax, o.min_lead_in_s)
-        ret = _bridge(q[-1], stand, t_ret, o.rate_hz, model)
-        parts.append(ret[1:])
-        taus.append(taus[-1][-1] + np.linspace(0, t_ret, len(ret))[1:])
-    end = np.concatenate(taus)[-1]
-    hold_n = max(1, int(round(o.end_hold_s * o.rate_hz))) if o.end_hold_s > 0 else 0
-    parts.append(np.repeat(parts[-1][-1:], hold_n, axis=0))
-    taus.append(end + np.arange(1, hold_n + 1) * (o.end_hold_s / max(hold_n, 1)))
-    path, tau = np.concatenate(parts), np.concatenate(taus)
+    path, tau, n_lead, t_ret, hold_n = _compose(q, t, stand, o, model)
     grid, out, tw, uniform = _stretch(path, tau, o)
     out = enforce_limits(out, model)
     out[0] = stand
-    n_lead = len(lead) - 1
     motion_after = tw[n_lead + len(q) - 1] - tw[n_lead]
     motion_before = t[-1] if len(t) > 1 else 0.0
     v = np.abs(np.diff(out, axis=0)) / np.diff(grid)[:, None]
