@@ -1,9 +1,11 @@
-"""Prefect flow: the motion library of the best ABTN-balanced exemplar of each motion.
+"""Prefect flow: the motion library of the best balanced exemplar of each motion.
 
 Candidates are a motion's recordings that the saved CNN (``models/<dataset>/cnn``)
 recognises correctly; each is scored by recogniser confidence, typicality (DTW to
-the class medoid) and stability after ABTN (docs/LIBRARY.md), the best is kept and
-exported for NAOqi, Webots and ROS into ``models/motion_library/<dataset>/``.
+the class medoid) and stability after balancing (docs/LIBRARY.md). In rank order the
+first that passes the physics check (docs/PHYSICS.md) is exported for NAOqi, Webots and
+ROS into ``models/motion_library/<dataset>/``; a motion with none is listed as
+unavailable instead.
 Regenerable on its own: ``kinect-nao library``.
 """
 
@@ -138,10 +140,15 @@ def library_flow(settings: Settings, dataset: str, processed_dir: str | None = N
     processed = processed_dir or str(Path(settings.paths.processed_dir) / dataset)
     models_dir = str(Path(settings.paths.models_dir) / dataset)
     out_dir = library_dir_for(settings, dataset)
-    say(f"[library] {dataset}: selecting the best balanced exemplar of each motion → {out_dir}")
+    gate = " that passes the physics check" if settings.physics.gate_library else ""
+    say(f"[library] {dataset}: selecting the best balanced exemplar of each motion{gate} → {out_dir}")
     lib = build_library_task(settings, dataset, processed, models_dir, str(out_dir))
     for entry in lib["entries"]:
         st = entry["stability"]
         say(f"[library]   {entry['motion']:<24} {entry['recording_id']:<28} score {entry['score']['total']:.2f}"
             f"  min margin {1000 * (st['min_margin_after_m'] or float('nan')):.1f} mm")
-    return {"library_dir": str(out_dir), "n_entries": len(lib["entries"])}
+    unavailable = lib.get("unavailable", [])
+    for u in unavailable:
+        say(f"[library]   {u['motion']:<24} NOT EXPORTED: {u['reason']}")
+    return {"library_dir": str(out_dir), "n_entries": len(lib["entries"]),
+            "n_unavailable": len(unavailable), "unavailable": [u["motion"] for u in unavailable]}  # fmt: skip
