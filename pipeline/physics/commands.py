@@ -66,19 +66,42 @@ def interpolate_commands(t: np.ndarray, q: np.ndarray, t_sim: np.ndarray) -> np.
 
 
 def lifted_feet(
-    traj_df: pd.DataFrame, q: np.ndarray, model: RobotModel, lift_threshold_m: float
+    traj_df: pd.DataFrame,
+    q: np.ndarray,
+    model: RobotModel,
+    lift_threshold_m: float,
+    min_lift_s: float = 0.0,
+    t: np.ndarray | None = None,
 ) -> np.ndarray:
     """Which frames of the trajectory lift each foot, shape (n, 2) bool (0 = left).
 
     From the plan's ``contact_left`` / ``contact_right`` columns where the trajectory has
     them (lifted = not in contact), else kinematically: the lowest point of a sole
-    outline more than ``lift_threshold_m`` above the other sole's plane.
+    outline more than ``lift_threshold_m`` above the other sole's plane. Lifts shorter
+    than ``min_lift_s`` (times ``t``, seconds) are dropped: a foot that leaves the other
+    sole's plane for a few frames (a retiming or IK artefact) is not a planned step.
     """
     if {"contact_left", "contact_right"} <= set(traj_df.columns):
-        c = traj_df[["contact_left", "contact_right"]].to_numpy(dtype=bool)
-        return ~c
-    h = foot_lift_heights(sole_transforms_matrix(q, model))
-    return h > lift_threshold_m
+        lifted = ~traj_df[["contact_left", "contact_right"]].to_numpy(dtype=bool)
+    else:
+        lifted = foot_lift_heights(sole_transforms_matrix(q, model)) > lift_threshold_m
+    if min_lift_s > 0 and t is not None and len(t) > 1:
+        dt = float(np.median(np.diff(t)))
+        for k in range(2):
+            starts, lengths = _runs(lifted[:, k])
+            ends = starts + lengths - 1
+            short = (t[ends] - t[starts] + dt) < min_lift_s
+            for s0, n in zip(starts[short], lengths[short], strict=True):
+                lifted[s0 : s0 + n, k] = False
+    return lifted
+
+
+def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start index and length of each run of True in a bool array (n,)."""
+    x = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    d = np.diff(x)
+    starts = np.flatnonzero(d == 1)
+    return starts, np.flatnonzero(d == -1) - starts
 
 
 def pose_references(q: np.ndarray, model: RobotModel) -> dict[str, np.ndarray]:

@@ -50,7 +50,9 @@ class PhysicsParams:
     contact_force_n: float = 1.0
     #: A trajectory lifts a foot where its lowest sole point is this far above the other
     #: sole's plane (used when the trajectory has no contact columns), metres.
-    lift_threshold_m: float = 0.01
+    lift_threshold_m: float = 0.02
+    #: Shorter lifts are not planned steps (retiming / IK artefacts), seconds.
+    min_lift_s: float = 0.2
     #: Robustness variant (run at the lowest stiffness): friction scale, damping scale and
     #: a servo command delay, so a pass does not hinge on this simulator's parameters.
     robust_variant: bool = True

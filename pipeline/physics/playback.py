@@ -190,7 +190,7 @@ def simulate_playback(
     """
     p, v, model = physics_params(settings), variant or Variant(), model or robot_model()
     t, q = trajectory_arrays(traj_df, model)
-    lifted = lifted_feet(traj_df, q, model, p.lift_threshold_m)
+    lifted = lifted_feet(traj_df, q, model, p.lift_threshold_m, p.min_lift_s, t)
     mj_model = compiled_model(
         float(stiffness_nm_per_rad), p, v.friction, v.damping_nms_per_rad, model.version
     )

@@ -86,3 +86,18 @@ def test_slip_and_lift_metrics_on_hand_made_signals():
     )
     np.testing.assert_allclose(cop[0], [0.75, 0.75])
     assert np.isnan(cop[1]).all()
+
+
+def test_short_lifts_are_artefacts_not_steps():
+    from pipeline.physics.commands import lifted_feet
+    from pipeline.robot.model import robot_model
+
+    df = stand_trajectory(60)
+    df["contact_left"] = True
+    df["contact_right"] = True
+    df.loc[10:13, "contact_right"] = False  # 4 frames = 0.13 s
+    df.loc[30:44, "contact_right"] = False  # 15 frames = 0.5 s
+    t = df["time_s"].to_numpy()
+    lifted = lifted_feet(df, np.zeros((60, 24)), robot_model(), 0.02, 0.2, t)
+    assert not lifted[:, 0].any()
+    assert list(np.flatnonzero(lifted[:, 1])) == list(range(30, 45))
