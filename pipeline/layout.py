@@ -7,7 +7,7 @@ functions of the dataset folders the settings give (``paths.processed_dir``,
     data/processed/<dataset>/          processed(settings, dataset) -> ProcessedLayout
         recordings.parquet             ledger (one row per raw item)
         items.json                     the raw items of the run
-        ingest_config.json / preprocess_config.json   effective settings
+        config.json, ingest_config.json   effective settings (preprocess, ingest)
         angles/dataset=/motion=/*.parquet     NAO angle store (pipeline.preprocess.store)
         skeleton/dataset=/motion=/*.parquet   resampled Kinect positions
         floors.parquet                 floor plane per recording
@@ -36,6 +36,8 @@ LEDGER_FILE = "recordings.parquet"
 ITEMS_FILE = "items.json"
 MANIFEST_FILE = "manifest.csv"
 INGEST_CONFIG_FILE = "ingest_config.json"
+#: The effective settings of a run, next to its outputs (``write_effective_config``).
+CONFIG_FILE = "config.json"
 ANGLES_DIR = "angles"
 SKELETON_DIR = "skeleton"
 FLOORS_FILE = "floors.parquet"
@@ -135,9 +137,15 @@ class ProcessedLayout:
         """``balance_recordings.parquet``: per-recording balance summary."""
         return self.root / BALANCE_RECORDINGS_FILE
 
-    def config(self, stage: str) -> Path:
-        """``<stage>_config.json``: the effective settings of a stage's run."""
-        return self.root / f"{stage}_config.json"
+    @property
+    def config(self) -> Path:
+        """``config.json``: the effective settings of the preprocess run."""
+        return self.root / CONFIG_FILE
+
+    @property
+    def ingest_config(self) -> Path:
+        """``ingest_config.json``: the effective settings of ``kinect-nao ingest``."""
+        return self.root / INGEST_CONFIG_FILE
 
 
 @dataclass(frozen=True)
