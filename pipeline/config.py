@@ -410,9 +410,11 @@ class RetimeSettings(_Section):
     #: Commanded joint speeds stay below this share of NAO's velocity limits.
     velocity_safety: float = Field(0.8, gt=0, le=1)
     #: Stated joint acceleration bound, rad/s², on the exported samples.
-    accel_limit_rad_s2: float = Field(30.0, gt=0)
+    accel_limit_rad_s2: float = Field(50.0, gt=0)
     #: Sample rate of the retimed trajectory, Hz.
     rate_hz: float = Field(30.0, gt=0)
+    #: Arms and head low-passed (Gaussian sigma, s) before retiming; the legs are not.
+    smooth_s: float = Field(0.05, ge=0)
     #: Shortest minimum-jerk lead-in from StandInit to the first frame, s.
     min_lead_in_s: float = Field(1.0, ge=0)
     #: After the motion: "return" to StandInit (minimum jerk) or "hold" the last pose.
@@ -485,10 +487,8 @@ class PhysicsSettings(_Section):
     min_lift_unloaded: float = Field(0.5, ge=0, le=1)
     #: A foot bears load above this normal force, newtons.
     contact_force_n: float = Field(1.0, ge=0)
-    #: Kinematic lift rule (trajectories without contact columns), metres, and the
-    #: shortest lift that counts (shorter ones are retiming / IK artefacts), seconds.
-    lift_threshold_m: float = Field(0.02, gt=0)
-    min_lift_s: float = Field(0.2, ge=0)
+    #: Kinematic lift rule (trajectories without contact columns), metres.
+    lift_threshold_m: float = Field(0.01, gt=0)
     #: Robustness run at the lowest stiffness: friction and damping scales, command delay (s).
     robust_variant: bool = True
     robust_friction_scale: float = Field(0.7, gt=0)

@@ -5,18 +5,23 @@ trajectory every export is written from:
 
 1. **Positions**: every joint inside ``NAO_V5_LIMITS`` (and the ankle-roll / ankle-pitch
    table of :mod:`pipeline.robot.model`), both HipYawPitch equal.
-2. **Jumps**: where one joint moves more than ``jump_ratio`` × its (safe) velocity limit
-   × the frame time in one frame (a step of the path itself, e.g. a mapping branch flip),
+2. **Arms and head** are low-passed (Gaussian, sigma ``smooth_s``, zero phase): the
+   mapped arm angles carry frame-to-frame jitter (ElbowYaw near a straight elbow) whose
+   accelerations would otherwise stretch the whole motion. The legs are left as the
+   balance made them (their feet constraints).
+3. **Jumps**: where one joint moves more than ``jump_ratio`` × its (safe) velocity limit
+   × the frame time in one frame and more than 3× its steps in the neighbouring frames
+   (a step of the path itself, e.g. a mapping branch flip),
    the joint is replaced around the step by a minimum-jerk blend of ``jump_half_frames``
    frames either side, so no time stretching has to absorb a discontinuity.
-3. **Lead-in and end**: a minimum-jerk move from :data:`~pipeline.robot.STAND_INIT` to the
+4. **Lead-in and end**: a minimum-jerk move from :data:`~pipeline.robot.STAND_INIT` to the
    first frame, long enough for the velocity and acceleration bounds (at least
    ``min_lead_in_s``); after the last frame a minimum-jerk return to StandInit
    (``end_pose = "return"``) or nothing (``"hold"``), then ``end_hold_s`` of hold. When
    both ends are in the nominal double-support stance (the planned balance's output),
    the legs of the lead-in and return are solved by the balance IK so the feet stay put
    and the CoM moves on a minimum-jerk line.
-4. **Time stretching** (local): every source segment gets a dilation ``λ ≥ 1``; the path
+5. **Time stretching** (local): every source segment gets a dilation ``λ ≥ 1``; the path
    is resampled on a uniform ``rate_hz`` grid by linear interpolation in the dilated time,
    and wherever a sample's joint speed exceeds ``velocity_safety × NAO_V5_VELOCITY_LIMITS``
    or its second difference exceeds ``accel_limit_rad_s2``, the segments there are slowed
@@ -54,8 +59,9 @@ class RetimeOptions:
     """Bounds and shape of a retimed trajectory (``[retime]`` in pipeline.toml)."""
 
     velocity_safety: float = 0.8
-    accel_limit_rad_s2: float = 30.0
+    accel_limit_rad_s2: float = 50.0
     rate_hz: float = 30.0
+    smooth_s: float = 0.05
     min_lead_in_s: float = 1.0
     end_pose: str = "return"
     end_hold_s: float = 0.5
@@ -113,6 +119,20 @@ def min_jerk_duration(delta: np.ndarray, vmax: np.ndarray, amax: float, minimum:
     return float(max(minimum, np.max(_MJ_V * d / vmax), np.sqrt(np.max(_MJ_A * d / amax))))
 
 
+#: Columns the arm/head smoothing applies to (every joint but the legs).
+_UPPER = np.array([i for i, j in enumerate(NAO_JOINTS) if j[1:4] not in ("Hip", "Kne", "Ank")])
+
+
+def smooth_upper_body(q: np.ndarray, t: np.ndarray, sigma_s: float) -> np.ndarray:
+    """Arms and head (not the legs) low-passed with a Gaussian of ``sigma_s`` seconds, (n, 24)."""
+    out = q.copy()
+    if sigma_s <= 0 or len(q) < 3:
+        return out
+    dt = float(np.median(np.diff(t)))
+    out[:, _UPPER] = gaussian_filter1d(q[:, _UPPER], sigma_s / dt, axis=0, mode="nearest")
+    return out
+
+
 def smooth_jumps(q: np.ndarray, dt: np.ndarray, vmax: np.ndarray, ratio: float, half: int) -> tuple[np.ndarray, int]:
     """Replace path steps by minimum-jerk blends (module docstring, step 2).
 
@@ -134,8 +154,12 @@ def smooth_jumps(q: np.ndarray, dt: np.ndarray, vmax: np.ndarray, ratio: float, 
     n = len(q)
     if n < 3:
         return q, 0
-    r = np.abs(np.diff(q, axis=0)) / (vmax * dt[:, None])
-    ks, js = np.nonzero(r > ratio)
+    step = np.abs(np.diff(q, axis=0))
+    pad = np.pad(step, ((1, 1), (0, 0)))
+    neighbours = np.maximum(pad[:-2], pad[2:])
+    # a jump: too fast for the limit AND an isolated step, 3x its neighbours (a sustained
+    # fast motion is no jump: time stretching slows it down instead)
+    ks, js = np.nonzero((step / (vmax * dt[:, None]) > ratio) & (step > 3.0 * neighbours))
     for k, j in zip(ks.tolist(), js.tolist(), strict=True):
         a, b = max(0, k - half), min(n - 1, k + 1 + half)
         s = min_jerk(np.linspace(0.0, 1.0, b - a + 1))
@@ -260,7 +284,7 @@ def playable_trajectory(
         ``NAO_JOINTS`` (rad); other columns are ignored.
     settings : Settings or RetimeSettings, optional
         ``[retime]``: ``velocity_safety``, ``accel_limit_rad_s2``, ``rate_hz``,
-        ``min_lead_in_s``, ``end_pose``, ``end_hold_s``.
+        ``smooth_s``, ``min_lead_in_s``, ``end_pose``, ``end_hold_s``.
     model : RobotModel, optional
         Joint limits and the ankle table (default V5).
 
@@ -280,6 +304,7 @@ def playable_trajectory(
     dt = np.diff(t)
     before = float(np.max(np.abs(np.diff(q, axis=0)) / dt[:, None] / VMAX)) if len(q) > 1 else 0.0
     q, n_jumps = smooth_jumps(q, dt, vlim, o.jump_ratio, o.jump_half_frames) if len(q) > 2 else (q, 0)
+    q = smooth_upper_body(q, t, o.smooth_s)
     stand = enforce_limits(stand_init_vector()[None], model)[0]
     path, tau, n_lead, t_ret, hold_n = _compose(q, t, stand, o, model)
     grid, out, tw, uniform = _stretch(path, tau, o)

@@ -91,9 +91,21 @@ def test_settings_hold_end_and_whole_settings_object() -> None:
     assert info.return_s == 0.0 and info.hold_s == pytest.approx(0.2)
     np.testing.assert_allclose(np.diff(traj["time_s"])[:-1], 1 / 50, atol=1e-9)
     last = raw[list(NAO_JOINTS)].iloc[-1].to_numpy()
-    np.testing.assert_allclose(traj[list(NAO_JOINTS)].iloc[-1], last, atol=1e-6)
+    np.testing.assert_allclose(traj[list(NAO_JOINTS)].iloc[-1], last, atol=0.01)  # arms low-passed
     _, info2 = playable_trajectory(raw, Settings(retime=s))
     assert info2.duration_s == pytest.approx(info.duration_s)
+
+
+def test_arm_jitter_is_low_passed_not_stretched() -> None:
+    """Frame-to-frame jitter of an arm joint (the mapping's ElbowYaw) does not slow the motion."""
+    s = RetimeSettings()
+    raw = frames(90, LShoulderPitch=(0.3, 0.5))
+    raw["LElbowYaw"] += np.where(np.arange(90) % 2, 0.03, -0.03)  # 54 rad/s² of jitter
+    traj, info = playable_trajectory(raw, s)
+    check_bounds(traj, s)
+    assert info.stretch_factor < 1.3
+    _, raw_info = playable_trajectory(raw, RetimeSettings(smooth_s=0.0))
+    assert raw_info.stretch_factor > info.stretch_factor
 
 
 def test_rejects_bad_input() -> None:
