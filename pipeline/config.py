@@ -487,8 +487,10 @@ class PhysicsSettings(_Section):
     min_lift_unloaded: float = Field(0.5, ge=0, le=1)
     #: A foot bears load above this normal force, newtons.
     contact_force_n: float = Field(1.0, ge=0)
-    #: Kinematic lift rule (trajectories without contact columns), metres.
-    lift_threshold_m: float = Field(0.01, gt=0)
+    #: Kinematic lift rule (trajectories without contact columns), metres, and the
+    #: shortest lift that counts (shorter ones are retiming / IK artefacts), seconds.
+    lift_threshold_m: float = Field(0.02, gt=0)
+    min_lift_s: float = Field(0.2, ge=0)
     #: Robustness run at the lowest stiffness: friction and damping scales, command delay (s).
     robust_variant: bool = True
     robust_friction_scale: float = Field(0.7, gt=0)
