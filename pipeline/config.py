@@ -219,6 +219,13 @@ class PreprocessSettings(_Section):
     pelvis_up: PelvisUp = "SpineMid"
     v1_pelvis_up: PelvisUp = "SpineShoulder"
     wrist_yaw: bool = False
+    #: Continuity at the mapping's singular poses (docs/PREPROCESS.md): an angle whose
+    #: conditioning measure (e.g. sin of the elbow bend for ElbowYaw) is below
+    #: ``continuity_low`` keeps its last well-conditioned value, above
+    #: ``continuity_high`` it is the measured one, blended (smoothstep) in between.
+    continuity: bool = True
+    continuity_low: float = Field(0.25, ge=0, lt=1)
+    continuity_high: float = Field(0.6, gt=0, le=1)
     #: Recordings per Prefect task (keeps per-task overhead small).
     batch_size: int = Field(128, ge=1)
 
@@ -232,6 +239,10 @@ class PreprocessSettings(_Section):
             self.savgol_window > self.savgol_order,
             f"preprocess.savgol_window ({self.savgol_window}) must be greater than "
             f"preprocess.savgol_order ({self.savgol_order})",
+        )
+        _require(
+            self.continuity_low < self.continuity_high,
+            "preprocess.continuity_low must be < preprocess.continuity_high",
         )
         return self
 

@@ -68,3 +68,32 @@ def fill_from_nearest(values: np.ndarray) -> np.ndarray:
     first = np.argmax(finite, axis=0)  # index of the first finite value per column
     first_value = np.take_along_axis(values, first[None, ...], axis=0)
     return np.where(last >= 0, forward, first_value)
+
+
+def blend_towards_held(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """Blend each value with the last fully-weighted one: ``w·x + (1 − w)·x_held``.
+
+    Used at the mapping's singular poses: where an angle is ill-determined (weight < 1)
+    it moves towards the last value measured with weight 1 (before the first such
+    frame: towards the first one), so a continuous weight gives a continuous output.
+    Columns without any weight-1 frame are returned unchanged.
+
+    Parameters
+    ----------
+    values : array-like, shape (n,) or (n, k), finite
+    weight : array-like, same shape, in [0, 1]
+
+    Returns
+    -------
+    ndarray, same shape, float64
+    """
+    x = np.asarray(values, dtype=np.float64)
+    w = np.clip(np.asarray(weight, dtype=np.float64), 0.0, 1.0)
+    if x.shape != w.shape:
+        raise ValueError(f"values {x.shape} and weight {w.shape} differ in shape")
+    if x.shape[0] == 0:
+        return x.copy()
+    good = w >= 1.0
+    held = fill_from_nearest(hold_previous(x, ~good, initial=np.nan))  # leading: first good
+    held = np.where(np.isfinite(held), held, x)  # no good frame at all
+    return w * x + (1.0 - w) * held

@@ -482,3 +482,108 @@ def nao_angles_from_positions(
         ankle_pitch_offset, foot_calibration_frames, pelvis_up,
     )  # fmt: skip
     return pd.DataFrame(arr, columns=list(NAO_JOINTS))
+
+
+# --------------------------------------------------------------------------- continuity
+
+
+def mapping_conditioning(
+    positions: np.ndarray,
+    valid: np.ndarray | None = None,
+    pelvis_up: str = "auto",
+) -> np.ndarray:
+    """How well each mapped angle is determined at each frame (its singular-pose measure).
+
+    The analytical mapping has poses where an angle is a rotation about the link
+    it positions and so cannot be observed (mapping.md §2): ShoulderPitch with the arm
+    along the shoulder axis (measure ``√(u_x² + u_z²)``), ElbowYaw with a straight
+    elbow (``sin bend = |u × f|``), HipRoll / AnkleRoll with the thigh pointing forward
+    in a deep bow (``√(t_y² + t_z²)``, the cosine of the hip flexion) and HeadPitch
+    with the head vector along the torso's y axis (``√(h_x² + h_z²)``).
+
+    Parameters
+    ----------
+    positions : array-like, shape (n, 25, 3), metres
+    valid : array-like, shape (n, 25), bool, optional
+    pelvis_up : {"auto", "SpineMid", "SpineShoulder"}
+        As :func:`nao_angles_from_positions`.
+
+    Returns
+    -------
+    ndarray, shape (n, 24), in [0, 1]
+        ``NAO_JOINTS`` order; 1 for angles without a singular pose; NaN where the links
+        are invalid.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    names = ("head", "upper_arm_L", "forearm_L", "upper_arm_R", "forearm_R", "thigh_L", "thigh_R")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        links = link_vectors(p, valid, names, pelvis_up)
+        out = np.ones((p.shape[0], len(NAO_JOINTS)))
+        col = {j: i for i, j in enumerate(NAO_JOINTS)}
+        h = links["head"].vector
+        out[:, col["HeadPitch"]] = np.hypot(h[:, 0], h[:, 2])
+        for side in ("L", "R"):
+            u, f = links[f"upper_arm_{side}"].vector, links[f"forearm_{side}"].vector
+            lateral = np.hypot(u[:, 0], u[:, 2])
+            out[:, col[f"{side}ShoulderPitch"]] = lateral
+            # ElbowYaw is measured about the pitched shoulder frame: it also absorbs the
+            # twist while ShoulderPitch is held (arm along the shoulder axis).
+            out[:, col[f"{side}ElbowYaw"]] = np.minimum(
+                np.linalg.norm(np.cross(u, f), axis=1), lateral
+            )
+            t = links[f"thigh_{side}"].vector
+            hip = np.hypot(t[:, 1], t[:, 2])
+            out[:, col[f"{side}HipRoll"]] = hip
+            out[:, col[f"{side}AnkleRoll"]] = hip
+    return np.clip(out, 0.0, 1.0)
+
+
+def conditioning_weight(conditioning: np.ndarray, low: float, high: float) -> np.ndarray:
+    """Blend weight of the measured angle: 0 at or below ``low``, 1 at or above ``high``.
+
+    Parameters
+    ----------
+    conditioning : ndarray, any shape, in [0, 1] (NaN → 1: nothing to blend)
+    low, high : float
+        0 ≤ low < high ≤ 1.
+
+    Returns
+    -------
+    ndarray, same shape, in [0, 1] (a smoothstep between the two, so its slope is 0 at
+    both ends)
+    """
+    if not 0.0 <= low < high:
+        raise ValueError(f"need 0 <= low < high, got low={low}, high={high}")
+    x = np.clip((np.nan_to_num(conditioning, nan=1.0) - low) / (high - low), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def branch_into_limits(
+    angles: np.ndarray,
+    circular: np.ndarray,
+    limits: Mapping[str, tuple[float, float]] = NAO_V5_LIMITS,
+    joints: tuple[str, ...] = NAO_JOINTS,
+) -> np.ndarray:
+    """Shift each unwrapped circular column by the multiple of 2π nearest its joint range.
+
+    Parameters
+    ----------
+    angles : ndarray, shape (n, k), radians (circular columns unwrapped, continuous)
+    circular : ndarray, shape (k,), bool
+    limits, joints
+        As :func:`clamp_angles`.
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        The circular columns moved by 2πm (one m per column) so that their median is
+        closest to the middle of the joint range; the others unchanged.
+    """
+    lo, hi = limit_arrays(limits, joints)
+    a = np.asarray(angles, dtype=np.float64).copy()
+    if a.shape[0] == 0:
+        return a
+    median = np.nanmedian(a, axis=0)
+    m = np.round((0.5 * (lo + hi) - median) / (2.0 * np.pi))
+    a[:, circular] += 2.0 * np.pi * np.nan_to_num(m[circular])
+    return a

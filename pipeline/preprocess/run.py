@@ -25,12 +25,15 @@ from pipeline.errors import InputFileError
 from pipeline.joints import JOINT_INDEX, KINECT_V2_JOINTS, NAO_JOINTS, NAO_V5_LIMITS
 from pipeline.preprocess.contacts import FootContacts, foot_contacts, sdk_floor
 from pipeline.preprocess.frames import is_mirrored
-from pipeline.preprocess.holds import fill_from_nearest
+from pipeline.preprocess.holds import blend_towards_held, fill_from_nearest
 from pipeline.preprocess.interpolate import Resampled, resample_recording
 from pipeline.preprocess.mapping import (
     CIRCULAR_JOINTS,
+    branch_into_limits,
+    conditioning_weight,
     input_joints,
     limit_arrays,
+    mapping_conditioning,
     nao_angle_array,
     wrap_angle,
 )
@@ -88,7 +91,9 @@ def _unmappable_reason(
     return f"cannot map {', '.join(never)} ({what})"
 
 
-def smooth_angles(angles: np.ndarray, settings: PreprocessSettings) -> np.ndarray:
+def smooth_angles(
+    angles: np.ndarray, settings: PreprocessSettings, wrap: bool = True
+) -> np.ndarray:
     """Savitzky-Golay smoothing of finite angles, unwrapping the circular ones.
 
     Parameters
@@ -97,16 +102,53 @@ def smooth_angles(angles: np.ndarray, settings: PreprocessSettings) -> np.ndarra
         ``NAO_JOINTS`` order.
     settings : PreprocessSettings
         ``savgol_window``, ``savgol_order``, ``short_rule``.
+    wrap : bool
+        Wrap the circular columns back into (−π, π] (default). ``False`` keeps them
+        continuous (after :func:`continuous_angles`, the clamp to the joint limits
+        follows; wrapping first would turn an angle leaving its range past ±π into a
+        jump across the whole range).
 
     Returns
     -------
-    ndarray, shape (n, 24), radians (circular columns wrapped into (−π, π])
+    ndarray, shape (n, 24), radians
     """
     x = angles.copy()
     x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
     x = savgol_smooth(x, settings.savgol_window, settings.savgol_order, settings.short_rule)
-    x[:, _CIRCULAR] = wrap_angle(x[:, _CIRCULAR])
+    if wrap:
+        x[:, _CIRCULAR] = wrap_angle(x[:, _CIRCULAR])
     return x
+
+
+def continuous_angles(
+    angles: np.ndarray, conditioning: np.ndarray | None, settings: PreprocessSettings
+) -> np.ndarray:
+    """Sequence-level continuity of mapped angles (docs/PREPROCESS.md, "Continuity").
+
+    1. Unwrap the circular columns (no ±π wrap-around).
+    2. Where an angle is ill-conditioned (:func:`~pipeline.preprocess.mapping.mapping_conditioning`
+       between ``continuity_low`` and ``continuity_high``), blend it towards its last
+       well-conditioned value (:func:`~pipeline.preprocess.holds.blend_towards_held`);
+       below ``continuity_low`` it is held.
+    3. Move each circular column by the multiple of 2π that puts it nearest its joint
+       range (:func:`~pipeline.preprocess.mapping.branch_into_limits`).
+
+    Parameters
+    ----------
+    angles : ndarray, shape (n, 24), radians, finite (after filling)
+    conditioning : ndarray, shape (n, 24), in [0, 1], or None (no blending)
+    settings : PreprocessSettings
+
+    Returns
+    -------
+    ndarray, shape (n, 24), radians (circular columns continuous, not wrapped)
+    """
+    x = angles.copy()
+    x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
+    if conditioning is not None:
+        w = conditioning_weight(conditioning, settings.continuity_low, settings.continuity_high)
+        x = blend_towards_held(x, w)
+    return branch_into_limits(x, _CIRCULAR)
 
 
 def angle_frame(
@@ -251,7 +293,11 @@ def preprocess_outputs(
     missing = np.isnan(raw)
     frame_missing = missing.any(axis=1)
     filled = fill_from_nearest(raw) if frame_missing.any() else raw
-    smoothed = smooth_angles(filled, s)
+    if s.continuity:
+        cond = mapping_conditioning(res.positions, res.valid, pelvis_up)
+        smoothed = smooth_angles(continuous_angles(filled, cond, s), s, wrap=False)
+    else:
+        smoothed = smooth_angles(filled, s)
     lo, hi = float32_limits()
     a32 = smoothed.astype(np.float32)
     clamped = np.clip(a32, lo, hi)

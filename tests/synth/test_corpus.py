@@ -90,6 +90,7 @@ def test_rewrite_removes_stale_recordings(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.glob("*.csv")) == [
         "manifest.csv",
         "notes.csv",
+        "syn_s01_bow_r1.contacts.csv",
         "syn_s01_bow_r1.csv",
     ]
 
