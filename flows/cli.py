@@ -72,13 +72,16 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "_missing", None):
         print(f"kinect-nao {args.command}: not available in this build", file=sys.stderr)
         return 2
+    from flows.runtime import interrupted_message, interrupts_as_keyboard_interrupt
+
     try:
-        return int(args._run(args) or 0)
+        with interrupts_as_keyboard_interrupt():  # SIGTERM ends a command like Ctrl-C
+            return int(args._run(args) or 0)
     except PipelineError as exc:
         print(f"kinect-nao {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"kinect-nao {args.command}: interrupted", file=sys.stderr)
+        print(f"kinect-nao {args.command}: {interrupted_message()}", file=sys.stderr)
         return 130
 
 

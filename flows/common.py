@@ -86,14 +86,23 @@ class Progress:
         self.stage = stage
         self.total = total
         self.done = 0
+        _note_progress(self)
         self.t0 = time.monotonic()
 
     def step(self, n: int = 1, note: str = "") -> None:
         self.done += n
+        _note_progress(self)
         elapsed = time.monotonic() - self.t0
         of = f"/{self.total}" if self.total else ""
         extra = f" {note}" if note else ""
         say(f"[{self.stage}] {self.done}{of} ({elapsed:.1f} s){extra}")
+
+
+def _note_progress(progress: Progress) -> None:
+    """Tell the runtime how many batches are done (the interrupt message counts them)."""
+    from flows.runtime import note_progress
+
+    note_progress(progress.stage, progress.done, progress.total or 0)
 
 
 def say(message: str) -> None:

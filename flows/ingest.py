@@ -45,6 +45,9 @@ def ingest_flow(
     for fut in futures:
         rows.extend(fut.result())
         progress.step()
+    from pipeline.ingest.accounting import check_accounting
+
+    check_accounting(source, raw_dir, ledger_frame(rows))  # raw files seen = processed + quarantined
     path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
     counts = ledger_counts(ledger_frame(rows))
     say(f"[ingest] {counts}")

@@ -188,6 +188,9 @@ def preprocess_flow(
     from pipeline.preprocess.store import write_floors
 
     write_floors(floors, out / "floors.parquet")
+    from pipeline.ingest.accounting import check_accounting
+
+    check_accounting(source, raw_dir, pd.DataFrame(rows))  # raw files seen = processed + quarantined
     ledger_path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
     counts = ledger_counts(pd.DataFrame(rows))
     summary: dict[str, Any] = {

@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -47,6 +48,40 @@ _KNOWN_NOISE = re.compile(
 
 log = logging.getLogger("kinect_nao.prefect")
 
+#: The latest progress of the running command: stage → (batches done, batches in all).
+_PROGRESS: dict[str, tuple[int, int]] = {}
+
+
+def note_progress(stage: str, done: int, total: int) -> None:
+    """Record that ``done`` of ``total`` batches of ``stage`` are finished (and kept)."""
+    _PROGRESS.clear()
+    _PROGRESS[stage] = (int(done), int(total))
+
+
+def interrupted_message() -> str:
+    """The one line printed when a command is interrupted."""
+    done, total = next(iter(_PROGRESS.values()), (0, 0))
+    return f"interrupted; {done} of {total} batches kept; rerun to continue"
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextmanager
+def interrupts_as_keyboard_interrupt() -> Iterator[None]:
+    """SIGTERM behaves like Ctrl-C (SIGINT) inside the block: a ``KeyboardInterrupt``."""
+    previous = signal.getsignal(signal.SIGTERM)
+    try:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
 
 def configure_environment(home: str | Path | None = None) -> Path:
     """Set Prefect's environment defaults (call before importing prefect).
@@ -63,8 +98,24 @@ def configure_environment(home: str | Path | None = None) -> Path:
         # afterwards ("Error logging to API"); a real server keeps Prefect's default
         os.environ.setdefault("PREFECT_LOGGING_TO_API_ENABLED", "false")
     prefect_home = Path(os.environ["PREFECT_HOME"])
-    prefect_home.mkdir(parents=True, exist_ok=True)
+    _check_writable(prefect_home)
     return prefect_home
+
+
+def _check_writable(home: Path) -> None:
+    """``PREFECT_HOME`` must be a writable folder (the server database and the task cache)."""
+    from pipeline.errors import PipelineError
+
+    try:
+        home.mkdir(parents=True, exist_ok=True)
+        probe = home / f".write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise PipelineError(
+            f"PREFECT_HOME={home} is not a writable folder ({exc.strerror or exc}); "
+            "set PREFECT_HOME to one, e.g. export PREFECT_HOME=$PWD/.prefect"
+        ) from None
 
 
 def _free_port() -> int:
@@ -79,6 +130,7 @@ def _start_server(log_path: Path, timeout_s: float = 60.0) -> tuple[subprocess.P
     import prefect
 
     port = _free_port()
+    _check_port_free(port)
     env = {**os.environ, "PREFECT_UI_ENABLED": "0", "PREFECT__SERVER_EPHEMERAL": "1"}
     env.pop("PREFECT_API_URL", None)
     logf = open(log_path, "ab")  # noqa: SIM115 - closed by the caller via proc
@@ -101,9 +153,8 @@ def _start_server(log_path: Path, timeout_s: float = 60.0) -> tuple[subprocess.P
     with httpx.Client() as client:
         while time.monotonic() < deadline:
             if proc.poll() is not None:
-                raise RuntimeError(
-                    f"the local Prefect server exited with code {proc.returncode}; see {log_path}"
-                )
+                logf.close()
+                raise server_start_error(log_path, proc.returncode, port)
             try:
                 if client.get(f"{url}/health", timeout=2).status_code == 200:
                     return proc, url
@@ -111,7 +162,79 @@ def _start_server(log_path: Path, timeout_s: float = 60.0) -> tuple[subprocess.P
                 pass
             time.sleep(0.2)
     proc.kill()
-    raise RuntimeError(f"the local Prefect server did not start in {timeout_s:.0f} s; see {log_path}")
+    from pipeline.errors import PipelineError
+
+    raise PipelineError(
+        f"the local Prefect server did not start in {timeout_s:.0f} s (machine overloaded?); "
+        f"see {log_path}, or set PREFECT_API_URL to a running Prefect server"
+    )
+
+
+def _check_port_free(port: int) -> None:
+    from pipeline.errors import PipelineError
+
+    with socket.socket() as s:
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            raise PipelineError(
+                f"the local Prefect server cannot start: port {port} on 127.0.0.1 is taken; "
+                "stop what uses it, or set PREFECT_API_URL to a running Prefect server"
+            ) from None
+
+
+#: Server-log patterns → the fix to print (first match wins).
+_START_FAILURES: tuple[tuple[re.Pattern[str], str], ...] = (
+    (re.compile(r"address already in use|Errno 98", re.I),
+     "port {port} is taken; stop what uses it, or set PREFECT_API_URL to a running Prefect server"),
+    (re.compile(r"file is not a database|database disk image is malformed|"
+                r"Can't locate revision|alembic|no such table|sqlite3?\.\w*Error", re.I),
+     "its database {db} is stale or corrupted; delete it (rm {db}) — it only holds run "
+     "history, the cached results stay"),
+    (re.compile(r"readonly database|Permission denied|Read-only file system", re.I),
+     "PREFECT_HOME={home} is not writable; set PREFECT_HOME to a writable folder"),
+)  # fmt: skip
+
+
+def server_start_error(log_path: Path, returncode: int | None, port: int) -> Exception:
+    """One clear error (with the fix) for a local server that exited while starting."""
+    from pipeline.errors import PipelineError
+
+    try:
+        text = log_path.read_text(encoding="utf-8", errors="replace")[-20000:]
+    except OSError:
+        text = ""
+    home = log_path.parent
+    for pattern, fix in _START_FAILURES:
+        if pattern.search(text):
+            detail = fix.format(port=port, db=home / "prefect.db", home=home)
+            return PipelineError(
+                f"the local Prefect server cannot start: {detail} (log: {log_path})"
+            )
+    return PipelineError(
+        f"the local Prefect server exited with code {returncode} while starting; see {log_path}"
+    )
+
+
+def check_api_reachable(url: str, timeout_s: float = 5.0) -> None:
+    """Fail fast when ``PREFECT_API_URL`` points at a server that does not answer."""
+    import httpx
+
+    from pipeline.errors import PipelineError
+
+    try:
+        response = httpx.get(f"{url.rstrip('/')}/health", timeout=timeout_s)
+    except httpx.HTTPError as exc:
+        reason = type(exc).__name__
+        raise PipelineError(
+            f"PREFECT_API_URL={url} is unreachable ({reason}); start that Prefect server, "
+            "or unset PREFECT_API_URL to run on a local one"
+        ) from None
+    if response.status_code != 200:
+        raise PipelineError(
+            f"PREFECT_API_URL={url} answered {response.status_code} to /health: not a Prefect "
+            "API (it should end in /api); fix it, or unset it to run on a local server"
+        )
 
 
 def _stop_server(proc: subprocess.Popen, grace_s: float = 1.5) -> None:
@@ -162,7 +285,12 @@ def _quiet_prefect_loggers() -> None:
     """
     for name in ("prefect", "prefect.server"):
         logging.getLogger(name).setLevel(logging.WARNING)
-    for name in ("prefect.task_runs", "prefect.flow_runs", "prefect.task_engine", "prefect.flow_engine"):
+    for name in (
+        "prefect.task_runs",
+        "prefect.flow_runs",
+        "prefect.task_engine",
+        "prefect.flow_engine",
+    ):
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
@@ -178,6 +306,7 @@ def prefect_session(home: str | Path | None = None) -> Iterator[str]:
     prefect_home = configure_environment(home)
     external = os.environ.get("PREFECT_API_URL")
     if external:
+        check_api_reachable(external)
         yield external
         return
     from prefect.settings import PREFECT_API_URL, temporary_settings

@@ -527,6 +527,9 @@ class FlowSettings(_Section):
     max_workers: int = Field(2, ge=1)
     #: Address of an existing Dask scheduler ("" = start a local cluster with max_workers).
     dask_address: str = ""
+    #: A second command on the same output folders waits this long (s) for the first
+    #: to finish, then refuses (pipeline/locking.py; 0 = refuse at once).
+    lock_wait_s: float = Field(0.0, ge=0)
 
 
 class Settings(_Section):

@@ -20,25 +20,58 @@ def add_data_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--raw", default=None, metavar="DIR", help="raw data folder (default: the synthetic corpus, generated if data/raw is empty)")
     parser.add_argument("--source", choices=SOURCES, default=None, help="raw format (default: ingest.source)")
     parser.add_argument("--label-set", default=None, help="class mapping, e.g. kg10 for Kinder-Gator")
+    add_allow_outside_raw(parser)
+
+
+def add_allow_outside_raw(parser: argparse.ArgumentParser) -> None:
+    """``--allow-outside-raw``: read manifest paths that resolve outside the raw folder."""
+    parser.add_argument(
+        "--allow-outside-raw", action="store_true",
+        help="read files a manifest lists outside the raw folder (default: quarantined as path_outside_raw)",
+    )  # fmt: skip
+
+
+def dataset_name(value: str) -> str:
+    """argparse type of ``--dataset``: a plain name (it names output folders)."""
+    from pipeline.ingest.canonical import unsafe_name
+
+    problem = unsafe_name(value) or ("is empty" if not value.strip() else None)
+    if problem:
+        raise argparse.ArgumentTypeError(f"dataset {value!r} {problem}")
+    return value
 
 
 def add_dataset_argument(parser: argparse.ArgumentParser) -> None:
     """``--dataset`` (which processed dataset a stage works on)."""
-    parser.add_argument("--dataset", default="synthetic", help="processed dataset name (default: synthetic)")
+    parser.add_argument("--dataset", default="synthetic", type=dataset_name, help="processed dataset name (default: synthetic)")
 
 
 def settings_from(args: argparse.Namespace) -> Settings:
-    """Load settings from ``--config``, ``--profile`` and ``--set`` overrides."""
-    return load_settings(args.config, args.overrides, args.profile)
+    """Load settings from ``--config``, ``--profile`` and ``--set`` overrides (and ``--allow-outside-raw``)."""
+    settings = load_settings(args.config, args.overrides, args.profile)
+    if getattr(args, "allow_outside_raw", False):
+        settings.ingest.allow_outside_raw = True
+    return settings
+
+
+def output_folders(settings: Settings) -> list[str]:
+    """The configured output folders a flow may write (each locked while it runs)."""
+    paths = settings.paths
+    return [paths.processed_dir, paths.models_dir, paths.reports_dir]
 
 
 def run_flow(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     """Run a flow function inside the project's quiet Prefect session."""
     from flows.runtime import configure_environment, prefect_session
+    from pipeline.locking import output_lock
 
+    settings = next((a for a in args if isinstance(a, Settings)), None)
+    folders = output_folders(settings) if settings is not None else []
+    wait_s = settings.flows.lock_wait_s if settings is not None else 0.0
     configure_environment()
     os.environ.setdefault("OMP_NUM_THREADS", "2")
-    with prefect_session():
+    command = getattr(fn, "__name__", "flow").removeprefix("run_")
+    with output_lock(folders, command, wait_s), prefect_session():
         return fn(*args, **kwargs)
 
 

@@ -13,10 +13,12 @@ import time
 from pathlib import Path
 
 from pipeline import layout
-from pipeline.config import load_settings, write_effective_config
+from pipeline.config import Settings, load_settings, write_effective_config
+from pipeline.ingest.accounting import check_accounting
 from pipeline.ingest.label_sets import LABEL_SETS
 from pipeline.ingest.ledger import format_counts, ledger_counts, write_ledger
 from pipeline.ingest.sources import SOURCES, ingest_directory
+from pipeline.locking import output_lock
 
 LEDGER_NAME = layout.LEDGER_FILE
 
@@ -38,6 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="map motion names to classes (default: ingest.label_set), e.g. kg10 for Kinder-Gator",
     )  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    from flows.commands._common import add_allow_outside_raw
+
+    add_allow_outside_raw(parser)
 
 
 def _progress_printer(quiet: bool):
@@ -67,19 +72,35 @@ def run(args: argparse.Namespace) -> int:
         settings.ingest.source = args.source
     if args.label_set is not None:
         settings.ingest.label_set = args.label_set
+    if getattr(args, "allow_outside_raw", False):
+        settings.ingest.allow_outside_raw = True
     source = settings.ingest.source
     raw_dir = Path(args.raw or settings.paths.raw_dir)
     out_dir = Path(args.out or settings.paths.processed_dir)
+    with output_lock([out_dir], "ingest", settings.flows.lock_wait_s):
+        return _ingest(settings, source, raw_dir, out_dir, args.quiet)
 
+
+def _ingest(settings: Settings, source: str, raw_dir: Path, out_dir: Path, quiet: bool) -> int:
+    """Ingest, check the accounting, then write the ledger (one batch: kept only at the end)."""
+    from flows.runtime import note_progress
+
+    note_progress("ingest", 0, 1)
     started = time.monotonic()
     print(f"ingest: {source} from {raw_dir}", flush=True)
     _, ledger = ingest_directory(
         source, raw_dir, settings.ingest, settings.ingest.label_set or None,
-        progress=_progress_printer(args.quiet),
+        progress=_progress_printer(quiet),
     )  # fmt: skip
+    accounting = check_accounting(source, raw_dir, ledger)  # raises: nothing written
     ledger_path = write_ledger(ledger, out_dir / LEDGER_NAME)
     write_effective_config(settings, out_dir, name=layout.INGEST_CONFIG_FILE)
     counts = ledger_counts(ledger)
     print(format_counts(counts))
+    print(
+        f"accounting: {accounting['raw_files']} raw files, all in the ledger "
+        f"({counts['processed']} processed + {counts['quarantined']} quarantined)"
+    )
     print(f"ledger: {ledger_path} ({time.monotonic() - started:.1f} s)")
+    note_progress("ingest", 1, 1)
     return 0

@@ -303,6 +303,21 @@ def outside_root(path: str | Path, root: str | Path) -> Path | None:
     return None if resolved.is_relative_to(Path(root).resolve()) else resolved
 
 
+def unsafe_name(name: str) -> str | None:
+    """Why ``name`` cannot be used in an output path (ids and labels name files and folders).
+
+    Returns None for a safe name: no ``/`` or ``\\``, not ``.`` or ``..``, no control
+    characters. (Empty is not judged here.)
+    """
+    if "/" in name or "\\" in name:
+        return "contains a path separator (it names output files)"
+    if name.strip() in (".", ".."):
+        return "is a relative folder name (it names output files)"
+    if any(ord(c) < 32 for c in name):
+        return "contains control characters"
+    return None
+
+
 def manifest_row_problem(
     row: dict,
     raw_dir: str | Path,
@@ -330,7 +345,7 @@ def manifest_row_problem(
     Returns
     -------
     (code, reason) or None
-        ``path_outside_raw``, ``missing_subject``, ``missing_label``,
+        ``path_outside_raw``, ``unsafe_name``, ``missing_subject``, ``missing_label``,
         ``unknown_label`` or ``bad_sensor``.
     """
     outside = outside_root(row["resolved_path"], raw_dir)
@@ -339,6 +354,9 @@ def manifest_row_problem(
             f"{where} points outside the raw folder {Path(raw_dir).resolve()}: {row['path']} "
             f"resolves to {outside} (pass --allow-outside-raw to read it anyway)"
         )
+    for key in ("recording_id", "dataset", "subject", "motion"):
+        if (problem := unsafe_name(str(row.get(key, "")))) is not None:
+            return "unsafe_name", f"{where}: {key} {row.get(key)!r} {problem}"
     if not str(row.get("subject", "")).strip():
         return "missing_subject", f"{where} has an empty subject id (subject-wise splits need one)"
     motion = str(row.get("motion", "")).strip()
