@@ -502,11 +502,14 @@ class PhysicsSettings(_Section):
     #: shortest lift that counts (shorter ones are retiming / IK artefacts), seconds.
     lift_threshold_m: float = Field(0.02, gt=0)
     min_lift_s: float = Field(0.2, ge=0)
-    #: Robustness run at the lowest stiffness: friction and damping scales, command delay (s).
+    #: Robustness run at the lowest stiffness: friction and damping scales, command delay
+    #: (s), stiffness and sole-size scales.
     robust_variant: bool = True
     robust_friction_scale: float = Field(0.7, gt=0)
     robust_damping_scale: float = Field(0.5, ge=0)
     robust_delay_s: float = Field(0.02, ge=0)
+    robust_stiffness_scale: float = Field(0.8, gt=0)
+    robust_sole_scale: float = Field(0.95, gt=0, le=1)
     #: Physics flow: recordings per motion and version in the physics table (0 = all).
     sample_per_motion: int = Field(3, ge=0)
     sample_seed: int = 0

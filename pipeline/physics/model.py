@@ -95,7 +95,7 @@ def _inertial(model: RobotModel, link: str) -> str:
     return f'<inertial pos="{_fmt(spec.com_m)}" mass="{spec.mass_kg:.9g}" diaginertia="{_fmt(inertia)}"/>'
 
 
-def _sole_xml(link: str, foot_height: float) -> str:
+def _sole_xml(link: str, foot_height: float, scale: float = 1.0) -> str:
     """The sole box geom, a sole site (the sole frame) and the foot's floor-contact geom."""
     side = link[0]
     outline = SOLE_OUTLINE_OUTWARD_M * ([1.0, 1.0] if side == "l" else [1.0, -1.0])
@@ -103,19 +103,27 @@ def _sole_xml(link: str, foot_height: float) -> str:
     centre = np.array(
         [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, -foot_height + SOLE_THICKNESS_M / 2]
     )
-    half = np.array([(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, SOLE_THICKNESS_M / 2])
+    half = np.array(
+        [scale * (hi[0] - lo[0]) / 2, scale * (hi[1] - lo[1]) / 2, SOLE_THICKNESS_M / 2]
+    )
     return (
         f'<geom name="{side}_sole" class="sole" type="box" pos="{_fmt(centre)}" size="{_fmt(half)}"/>'
         f'<site name="{side}_sole" pos="0 0 {-foot_height:.9g}" size="0.005"/>'
     )
 
 
-def _chain_xml(model: RobotModel, rows: list[tuple[str, str, np.ndarray, np.ndarray]]) -> str:
+def _chain_xml(
+    model: RobotModel, rows: list[tuple[str, str, np.ndarray, np.ndarray]], sole_scale: float = 1.0
+) -> str:
     """Nested bodies of one chain (the torso is the parent of its first body)."""
     opened, parent = [], np.zeros(3)
     for joint, link, origin, axis in rows:
         lo, hi = model.limits[joint]
-        extra = _sole_xml(link, model.dims.foot_height) if link in ("l_ankle", "r_ankle") else ""
+        extra = (
+            _sole_xml(link, model.dims.foot_height, sole_scale)
+            if link in ("l_ankle", "r_ankle")
+            else ""
+        )
         opened.append(
             f'<body name={quoteattr(link)} pos="{_fmt(origin - parent)}">'
             f"{_inertial(model, link)}"
@@ -169,6 +177,7 @@ def build_nao_mjcf(
     *,
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
+    sole_scale: float = 1.0,
 ) -> str:
     """MJCF XML of NAO on a flat floor, from the project's robot tables.
 
@@ -182,6 +191,8 @@ def build_nao_mjcf(
         Time step, damping, armature, friction (defaults: :class:`PhysicsParams`).
     friction, damping_nms_per_rad : float, optional
         Override ``params.friction`` / ``params.servo_damping_nms_per_rad``.
+    sole_scale : float
+        Scale of the sole boxes' length and width about their centres (1 = nao.md's outline).
 
     Returns
     -------
@@ -195,7 +206,7 @@ def build_nao_mjcf(
     p = params or PhysicsParams()
     mu = p.friction if friction is None else friction
     kv = p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
-    chains = "".join(_chain_xml(model, rows) for _, rows in chain_geometry(model))
+    chains = "".join(_chain_xml(model, rows, sole_scale) for _, rows in chain_geometry(model))
     return (
         '<mujoco model="nao_v5_from_tables">'
         '<compiler angle="radian" autolimits="true" boundmass="1e-6" boundinertia="1e-9"/>'
@@ -227,13 +238,14 @@ def compiled_model(
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
     version: str = "V5",
+    sole_scale: float = 1.0,
 ):
     """A compiled ``mujoco.MjModel`` (cached per stiffness / parameters / variant)."""
     import mujoco
 
     xml = build_nao_mjcf(
         robot_model(version), stiffness_nm_per_rad, params,
-        friction=friction, damping_nms_per_rad=damping_nms_per_rad,
+        friction=friction, damping_nms_per_rad=damping_nms_per_rad, sole_scale=sole_scale,
     )  # fmt: skip
     return mujoco.MjModel.from_xml_string(xml)
 

@@ -59,6 +59,8 @@ class PhysicsParams:
     robust_friction_scale: float = 0.7
     robust_damping_scale: float = 0.5
     robust_delay_s: float = 0.02
+    robust_stiffness_scale: float = 0.8
+    robust_sole_scale: float = 0.95
     #: Physics flow: recordings simulated per motion and version in the default flow
     #: (0 = all), the sampling seed, and whether the library gates on the verdict.
     sample_per_motion: int = 3

@@ -46,6 +46,9 @@ class Variant:
     friction: float | None = None
     damping_nms_per_rad: float | None = None
     delay_s: float = 0.0
+    #: Scales of the servo stiffness and of the sole boxes' length and width.
+    stiffness_scale: float = 1.0
+    sole_scale: float = 1.0
 
 
 @dataclass
@@ -191,8 +194,9 @@ def simulate_playback(
     p, v, model = physics_params(settings), variant or Variant(), model or robot_model()
     t, q = trajectory_arrays(traj_df, model)
     lifted = lifted_feet(traj_df, q, model, p.lift_threshold_m, p.min_lift_s, t)
+    stiffness = float(stiffness_nm_per_rad) * v.stiffness_scale
     mj_model = compiled_model(
-        float(stiffness_nm_per_rad), p, v.friction, v.damping_nms_per_rad, model.version
+        stiffness, p, v.friction, v.damping_nms_per_rad, model.version, v.sole_scale
     )
     h = p.timestep_s
     n_settle = int(math.ceil(p.settle_s / h / p.record_every)) * p.record_every
@@ -205,9 +209,7 @@ def simulate_playback(
     wall = time.perf_counter()
     sens = _run(mj_model, _initial_state(mj_model, q[0], model), ctrl, ref, p)
     wall = time.perf_counter() - wall
-    return _result(
-        sens, tau[rec_steps] + h, t, lifted, ref, p, float(stiffness_nm_per_rad), v.name, wall
-    )
+    return _result(sens, tau[rec_steps] + h, t, lifted, ref, p, stiffness, v.name, wall)
 
 
 def _result(

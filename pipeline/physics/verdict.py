@@ -77,6 +77,8 @@ def run_variants(params: PhysicsParams) -> list[tuple[float, Variant]]:
                 friction=params.friction * params.robust_friction_scale,
                 damping_nms_per_rad=params.servo_damping_nms_per_rad * params.robust_damping_scale,
                 delay_s=params.robust_delay_s,
+                stiffness_scale=params.robust_stiffness_scale,
+                sole_scale=params.robust_sole_scale,
             ),
         ))  # fmt: skip
     return runs

@@ -43,7 +43,7 @@ def test_lifting_a_foot_over_the_stance_foot_unloads_it():
     for r in verdict.runs:
         assert r.n_lifted > 0 and r.lift_unloaded_fraction >= 0.9
     table = verdict.table()
-    assert list(table["stiffness_nm_per_rad"]) == [50.0, 100.0, 50.0]
+    assert list(table["stiffness_nm_per_rad"]) == [50.0, 100.0, 40.0]  # robust: 0.8 x 50
     assert list(table["variant"]) == ["nominal", "nominal", "robust"]
 
 
