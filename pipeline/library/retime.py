@@ -212,14 +212,18 @@ def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: float) -> 
     return excess, t
 
 
-def _stretch(path: np.ndarray, tau: np.ndarray, o: RetimeOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Local time dilation of the segments of ``path`` until the samples meet the bounds."""
+def _stretch(
+    path: np.ndarray, tau: np.ndarray, o: RetimeOptions, model: RobotModel
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """Local time dilation of the segments of ``path`` until the samples meet the bounds
+    (checked after the position limits are applied to the resampled samples)."""
     vlim = o.velocity_safety * VMAX
     seg = np.diff(tau)
     lam = np.ones(len(seg))
     for _ in range(o.max_iterations):
         tw = np.concatenate([[0.0], np.cumsum(seg * lam)])
         t, q = _resample(path, tw, o.rate_hz)
+        q = enforce_limits(q, model)
         excess, _ = _violations(t, q, vlim, o.accel_limit_rad_s2)
         bad = excess > 1.0 + 1e-9
         if not bad.any():
@@ -234,7 +238,7 @@ def _stretch(path: np.ndarray, tau: np.ndarray, o: RetimeOptions) -> tuple[np.nd
     factor = float(excess.max()) * 1.05
     tw = np.concatenate([[0.0], np.cumsum(seg * lam)]) * factor
     t, q = _resample(path, tw, o.rate_hz)
-    return t, q, tw, True
+    return t, enforce_limits(q, model), tw, True
 
 
 def _compose(
@@ -307,8 +311,7 @@ def playable_trajectory(
     q = smooth_upper_body(q, t, o.smooth_s)
     stand = enforce_limits(stand_init_vector()[None], model)[0]
     path, tau, n_lead, t_ret, hold_n = _compose(q, t, stand, o, model)
-    grid, out, tw, uniform = _stretch(path, tau, o)
-    out = enforce_limits(out, model)
+    grid, out, tw, uniform = _stretch(path, tau, o, model)
     out[0] = stand
     motion_after = tw[n_lead + len(q) - 1] - tw[n_lead]
     motion_before = t[-1] if len(t) > 1 else 0.0

@@ -292,7 +292,7 @@ def transfer_weights(
     return weight, side
 
 
-def _smooth(x: np.ndarray, t: np.ndarray, groups: np.ndarray, sigma_s: float) -> np.ndarray:
+def smooth_in_time(x: np.ndarray, t: np.ndarray, groups: np.ndarray, sigma_s: float) -> np.ndarray:
     """Gaussian smoothing along time within each group (edges: nearest), shape of x."""
     out = np.asarray(x, dtype=np.float64).copy()
     bounds = np.flatnonzero(np.concatenate([[True], groups[1:] != groups[:-1], [True]]))
@@ -341,8 +341,8 @@ def plan_com(
         inner = stance.hull
     # smooth, clamp, smooth again: a Gaussian average of points inside the convex polygon
     # stays inside it, and the second pass removes the clamp's corners (ZMP spikes)
-    smoothed = clamp_into_polygon(_smooth(motion_com, t, groups, smooth_s), inner)
-    dbl = _smooth(smoothed, t, groups, smooth_s)
+    smoothed = clamp_into_polygon(smooth_in_time(motion_com, t, groups, smooth_s), inner)
+    dbl = smooth_in_time(smoothed, t, groups, smooth_s)
     weight, side = transfer_weights(phase, t, groups, transfer_s)
     centre = stance.sole_centre[side]
     target = (1.0 - weight)[:, None] * dbl + weight[:, None] * centre

@@ -145,7 +145,7 @@ def solve_legs(
     *,
     iterations: int = 40,
     regularisation: float = 1.0,
-    tolerance_rad: float = 1e-6,
+    tolerance_rad: float = 1e-5,
 ) -> IkResult:
     """Leg angles that put the CoM on target and, in double support, the feet in stance.
 

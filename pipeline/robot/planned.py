@@ -34,9 +34,10 @@ from pipeline.robot.com_plan import (
     nominal_stance,
     plan_com,
     planned_phases,
+    smooth_in_time,
 )
 from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
-from pipeline.robot.leg_ik import IK_COLUMNS, solve_legs
+from pipeline.robot.leg_ik import IK_COLUMNS, IkResult, solve_legs
 from pipeline.robot.model import RobotModel
 from pipeline.robot.support import DOUBLE, points_in_frame, relative_transform
 
@@ -50,6 +51,7 @@ class PlannedOptions(NamedTuple):
     min_lead_s: float = 0.5
     smooth_s: float = 0.1
     ik_iterations: int = 40
+    temporal_passes: int = 2
 
     @classmethod
     def from_settings(cls, settings: object) -> PlannedOptions:
@@ -128,6 +130,25 @@ def blended_reference(
     return np.where(double[:, None], q_double, out)
 
 
+def solve_temporal(
+    q_ref: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, time_s: np.ndarray,
+    runs: np.ndarray, model: RobotModel, width: float, o: PlannedOptions,
+) -> IkResult:
+    """Leg IK with temporal consistency: independent per-frame solves, then ``temporal_passes``
+    re-solves whose reference is the human's angles plus the **time-smoothed** correction
+    (Gaussian, ``smooth_s``, within each phase run).
+
+    Near joint limits the per-frame problem can have two minima (e.g. a deep bow: knee
+    straight and ankle pitched, or knee bent); independent solves may flip between them.
+    Each pass pulls every frame towards its neighbours' correction, so one branch wins.
+    """
+    r = solve_legs(q_ref, phase, target_ref, model, width, iterations=o.ik_iterations)
+    for _ in range(o.temporal_passes):
+        delta = smooth_in_time(r.q - q_ref, time_s, runs, o.smooth_s)
+        r = solve_legs(q_ref + delta, phase, target_ref, model, width, iterations=o.ik_iterations)
+    return r
+
+
 def plan_balance(
     q_in: np.ndarray,
     phase_true: np.ndarray,
@@ -163,14 +184,19 @@ def plan_balance(
     q = q0.copy()
     com_err, feet_err = np.zeros(len(q)), np.full(len(q), np.nan)
     dbl = phase == DOUBLE
+    runs = np.cumsum(np.concatenate([[0], (phase[1:] != phase[:-1]) | (groups[1:] != groups[:-1])]))
+    t = np.asarray(time_s, dtype=np.float64)
+
+    def solve(rows: np.ndarray, ref: np.ndarray):
+        return solve_temporal(ref[rows], phase[rows], target_ref[rows], t[rows], runs[rows],
+                              model, stance.width_m, o)  # fmt: skip
+
     if dbl.any():
-        r = solve_legs(q0[dbl], phase[dbl], target_ref[dbl], model, stance.width_m, iterations=o.ik_iterations)
+        r = solve(dbl, q0)
         q[dbl], com_err[dbl], feet_err[dbl] = r.q, r.com_error_m, r.feet_error_m
     if (~dbl).any():
-        ref = blended_reference(q0, q, dbl, time_s, groups, o.transfer_s)
-        sg = ~dbl
-        r = solve_legs(ref[sg], phase[sg], target_ref[sg], model, stance.width_m, iterations=o.ik_iterations)
-        q[sg], com_err[sg] = r.q, r.com_error_m
+        r = solve(~dbl, blended_reference(q0, q, dbl, time_s, groups, o.transfer_s))
+        q[~dbl], com_err[~dbl] = r.q, r.com_error_m
     return PlannedBalance(q, phase, plan, com_err, feet_err, stance)
 
 
