@@ -405,6 +405,8 @@ class BalanceSettings(_Section):
     smooth_s: float = Field(0.1, ge=0)
     #: Planned: most Gauss-Newton iterations of the leg IK per frame.
     ik_iterations: int = Field(40, ge=1)
+    #: Planned: IK re-solves around the time-smoothed correction (one IK branch over time).
+    temporal_passes: int = Field(2, ge=0)
 
     @model_validator(mode="after")
     def _ranges(self) -> BalanceSettings:
