@@ -318,92 +318,19 @@ def build_library(
     settings = settings if settings is not None else Settings()
     lib = settings.library
     out = Path(out_dir)
-    missing = [
-        c for c in ("recording_id", "motion", "confidence") if c not in candidates_df.columns
-    ]
-    if missing:
-        raise DataContractError(f"candidates table lacks column(s) {missing}")
-    cands = candidates_df.copy().reset_index(drop=True)
-    cands["recording_id"] = cands["recording_id"].astype(str)
-    cands["motion"] = cands["motion"].astype(str)
-    eligible, _pool = candidate_pools(cands)
-    cands["eligible_"] = eligible.to_numpy()
-
-    raw: dict[str, pd.DataFrame] = {}
-    for rid in cands.loc[cands["eligible_"], "recording_id"]:
-        angles = _lookup(angles_by_recording, rid)
-        if angles is None:
-            raise DataContractError(f"candidate {rid} has no angles in angles_by_recording")
-        raw[rid] = angles.reset_index(drop=True)
-
-    # Typicality: DTW to the class medoid among the motion's competing candidates.
-    joints = dtw_joints(lib)
-    typ_rows = []
-    for _motion, group in cands[cands["eligible_"]].groupby("motion", sort=True):
-        typ_rows.append(
-            class_typicality({r: raw[r] for r in group["recording_id"]}, joints, lib.dtw_band)
-        )
-    typ = (
-        pd.concat(typ_rows)
-        if typ_rows
-        else pd.DataFrame(columns=["typicality", "dtw_to_medoid_rad", "is_medoid"])
-    )
-    given = (
-        cands["typicality"]
-        if "typicality" in cands.columns
-        else pd.Series(np.nan, index=cands.index)
-    )
-    computed = cands["recording_id"].map(typ["typicality"])
-    cands["typicality"] = given.where(given.notna(), computed)
-    cands["dtw_to_medoid_rad"] = cands["recording_id"].map(typ["dtw_to_medoid_rad"])
-    cands["is_medoid"] = cands["recording_id"].map(typ["is_medoid"]).fillna(False).astype(bool)
-
-    # ABTN on every competing candidate, and its stability figures.
-    balance = balance_fn
-    balanced: dict[str, pd.DataFrame] = {}
-    figures: dict[str, dict[str, Any]] = {}
-    for rid, angles in raw.items():
-        pre = _lookup(balanced_by_recording, rid)
-        if pre is None:
-            if balance is None:
-                balance = default_balance_fn(settings)
-            pre = balance(angles)
-        bal_df, report = pre
-        if len(bal_df) != len(angles):
-            raise DataContractError(
-                f"candidate {rid}: balanced trajectory has {len(bal_df)} frames, raw {len(angles)}"
-            )
-        balanced[rid] = bal_df.reset_index(drop=True)
-        t = angles["time_s"].to_numpy(dtype=np.float64) if "time_s" in angles.columns else None
-        figures[rid] = {
-            **stability_figures(report),
-            "n_frames": len(angles),
-            "duration_s": float(t[-1] - t[0]) if t is not None and t.size else float("nan"),
-        }
+    cands, raw = _competing(angles_by_recording, candidates_df)
+    cands = _with_typicality(cands, raw, lib)
+    balanced, figures = _balance_all(raw, balance_fn, balanced_by_recording, settings)
     fig_df = pd.DataFrame.from_dict(figures, orient="index")
     for col in (*STABILITY_KEYS, "n_frames", "duration_s"):
         cands[col] = cands["recording_id"].map(fig_df[col]) if len(fig_df) else np.nan
     for col in ("n_frames", "n_infeasible"):
         cands[col] = cands[col].astype("Int64")
-
     scored = score_candidates(
         cands.drop(columns=["eligible_"]), lib, stability_scale_m=lib.stability_scale_m
     )
     exports = _Exports(raw, balanced, trajectory_fn or default_trajectory_fn(settings))
-    if physics_fn is not None or settings.physics.gate_library:
-        check = physics_fn or default_physics_fn(settings)
-        scored = gate_candidates(
-            scored,
-            lambda rid: verdict_row(check(exports.trajectory(rid))),
-            settings.physics.max_checks_per_motion,
-        )
-        chosen, unavailable = exemplars_after_gate(scored)
-    else:
-        chosen, unavailable = (
-            exemplars_from_scores(scored),
-            pd.DataFrame(columns=["motion", "reason"]),
-        )
-
+    scored, chosen, unavailable = _choose(scored, exports, physics_fn, settings)
     if positions_by_recording is not None and similarity_fn is None:
         similarity_fn = default_similarity_fn()
     slugs = _unique_slugs(chosen["motion"].tolist())
@@ -429,6 +356,102 @@ def build_library(
     }
     write_json_atomic(out / LIBRARY_FILE, library, allow_nan=False)
     return library
+
+
+def _competing(
+    angles_by_recording: Mapping[str, pd.DataFrame], candidates_df: pd.DataFrame
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """The candidate table (string ids, ``eligible_``) and the competing candidates' angles."""
+    missing = [
+        c for c in ("recording_id", "motion", "confidence") if c not in candidates_df.columns
+    ]
+    if missing:
+        raise DataContractError(f"candidates table lacks column(s) {missing}")
+    cands = candidates_df.copy().reset_index(drop=True)
+    cands["recording_id"] = cands["recording_id"].astype(str)
+    cands["motion"] = cands["motion"].astype(str)
+    eligible, _pool = candidate_pools(cands)
+    cands["eligible_"] = eligible.to_numpy()
+    raw: dict[str, pd.DataFrame] = {}
+    for rid in cands.loc[cands["eligible_"], "recording_id"]:
+        angles = _lookup(angles_by_recording, rid)
+        if angles is None:
+            raise DataContractError(f"candidate {rid} has no angles in angles_by_recording")
+        raw[rid] = angles.reset_index(drop=True)
+    return cands, raw
+
+
+def _with_typicality(
+    cands: pd.DataFrame, raw: Mapping[str, pd.DataFrame], lib: LibrarySettings
+) -> pd.DataFrame:
+    """Typicality: DTW to the class medoid among the motion's competing candidates."""
+    joints = dtw_joints(lib)
+    typ_rows = [
+        class_typicality({r: raw[r] for r in group["recording_id"]}, joints, lib.dtw_band)
+        for _motion, group in cands[cands["eligible_"]].groupby("motion", sort=True)
+    ]
+    typ = (
+        pd.concat(typ_rows)
+        if typ_rows
+        else pd.DataFrame(columns=["typicality", "dtw_to_medoid_rad", "is_medoid"])
+    )
+    given = (
+        cands["typicality"]
+        if "typicality" in cands.columns
+        else pd.Series(np.nan, index=cands.index)
+    )
+    computed = cands["recording_id"].map(typ["typicality"])
+    cands["typicality"] = given.where(given.notna(), computed)
+    cands["dtw_to_medoid_rad"] = cands["recording_id"].map(typ["dtw_to_medoid_rad"])
+    cands["is_medoid"] = cands["recording_id"].map(typ["is_medoid"]).fillna(False).astype(bool)
+    return cands
+
+
+def _balance_all(
+    raw: Mapping[str, pd.DataFrame],
+    balance_fn: BalanceFn | None,
+    balanced_by_recording: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None,
+    settings: Settings,
+) -> tuple[dict[str, pd.DataFrame], dict[str, dict[str, Any]]]:
+    """Balance every competing candidate (re-using precomputed results); stability figures."""
+    balance = balance_fn
+    balanced: dict[str, pd.DataFrame] = {}
+    figures: dict[str, dict[str, Any]] = {}
+    for rid, angles in raw.items():
+        pre = _lookup(balanced_by_recording, rid)
+        if pre is None:
+            if balance is None:
+                balance = default_balance_fn(settings)
+            pre = balance(angles)
+        bal_df, report = pre
+        if len(bal_df) != len(angles):
+            raise DataContractError(
+                f"candidate {rid}: balanced trajectory has {len(bal_df)} frames, raw {len(angles)}"
+            )
+        balanced[rid] = bal_df.reset_index(drop=True)
+        t = angles["time_s"].to_numpy(dtype=np.float64) if "time_s" in angles.columns else None
+        figures[rid] = {
+            **stability_figures(report),
+            "n_frames": len(angles),
+            "duration_s": float(t[-1] - t[0]) if t is not None and t.size else float("nan"),
+        }
+    return balanced, figures
+
+
+def _choose(
+    scored: pd.DataFrame, exports: _Exports, physics_fn: PhysicsFn | None, settings: Settings
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """(scored table, chosen rows, unavailable motions): physics-gated unless switched off."""
+    if physics_fn is None and not settings.physics.gate_library:
+        return scored, exemplars_from_scores(scored), pd.DataFrame(columns=["motion", "reason"])
+    check = physics_fn or default_physics_fn(settings)
+    gated = gate_candidates(
+        scored,
+        lambda rid: verdict_row(check(exports.trajectory(rid))),
+        settings.physics.max_checks_per_motion,
+    )
+    chosen, unavailable = exemplars_after_gate(gated)
+    return gated, chosen, unavailable
 
 
 class _Exports:
