@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -336,6 +337,188 @@ def _discover_utkinect(
     return items, rows
 
 
+# --------------------------------------------------------------------------- adapters
+
+
+@dataclass(frozen=True)
+class SourceAdapter:
+    """Everything the ingest stage needs to know about one raw format.
+
+    Attributes
+    ----------
+    name : str
+        The ``ingest.source`` value (one of ``pipeline.options.SourceFormat``).
+    kinect_version : int
+        1 or 2 (canonical files may say otherwise per recording).
+    discover : callable(raw_dir, settings, label_set) -> (items, rows)
+        The units to load under a resolved raw folder, and the rows that already failed.
+    read : callable(item, settings) -> Recording
+        Parse one discovered item (no plausibility validation).
+    read_file : callable(path, settings) -> Recording
+        Parse one file with no discovery metadata (``kinect-nao predict``).
+    looks_like : callable(first_line) -> bool
+        Whether a file's first line is this format's (format detection).
+    ledger_metadata : callable(path, recording_id, settings) -> dict
+        What a ledger row lacks to re-read the item (name-derived extras, segment bounds).
+    min_frames : callable(settings) -> int
+        The shortest recording this format's validation accepts.
+    """
+
+    name: str
+    kinect_version: int
+    discover: Callable[[Path, IngestSettings, str | None], tuple[list[RawItem], list[dict[str, Any]]]]
+    read: Callable[[RawItem, IngestSettings], Recording]
+    read_file: Callable[[Path, IngestSettings], Recording]
+    looks_like: Callable[[str], bool]
+    ledger_metadata: Callable[[Path, str, IngestSettings], dict[str, Any]] = lambda _p, _r, _s: {}
+    min_frames: Callable[[IngestSettings], int] = lambda s: s.min_frames
+
+
+@dataclass(frozen=True)
+class _NamedFiles:
+    """Discovery of a one-file-per-recording format whose metadata is in the file name."""
+
+    source: str
+    list_files: Callable[[Path], list[Path]]
+    parse_name: Callable[[Path], dict[str, Any]]
+    id_prefix: str
+    dataset: str
+    pattern: str
+    uses_label_set: bool
+
+    def __call__(
+        self, raw_dir: Path, settings: IngestSettings, label_set: str | None
+    ) -> tuple[list[RawItem], list[dict[str, Any]]]:
+        files = self.list_files(raw_dir)
+        if not files:
+            raise PipelineError(f"no {self.source} files ({self.pattern}) under {raw_dir}")
+        found = _discover_named_files(
+            self.source, files, self.parse_name, self.id_prefix, self.dataset,
+            ADAPTERS[self.source].kinect_version, label_set if self.uses_label_set else None,
+        )  # fmt: skip
+        return _confine(found, raw_dir, settings)
+
+
+def _read_canonical(item: RawItem, settings: IngestSettings) -> Recording:
+    meta = item.metadata
+    return canonical.read_canonical_csv(
+        item.path,
+        recording_id=item.item_id,
+        dataset=meta.get("dataset", ""),
+        subject=str(meta.get("subject", "")),
+        motion=str(meta.get("motion", "")),
+        repetition=int(meta.get("repetition", 0)),
+        source=str(meta.get("origin", "canonical")),
+        max_file_mb=settings.max_file_mb,
+        sensor=str(meta.get("sensor", "") or ""),
+        max_frames=int(getattr(settings, "max_frames", 36_000)),
+    )
+
+
+def _text_reader(from_text: Callable[[Any, dict[str, Any]], Recording]) -> Callable[[RawItem, IngestSettings], Recording]:
+    """``read`` of a text format whose metadata comes from the file name."""
+
+    def read(item: RawItem, settings: IngestSettings) -> Recording:
+        raw = read_raw_text(item.path, settings.max_file_mb)
+        meta = item.metadata
+        name_meta = {k: meta[k] for k in ("subject", "motion", "repetition")}
+        name_meta["recording_id"] = item.item_id
+        name_meta["extra"] = dict(meta.get("extra", {}))
+        return from_text(raw, name_meta)
+
+    return read
+
+
+def _text_file_reader(
+    from_text: Callable[[Any, dict[str, Any]], Recording], parse_name: Callable[[Path], dict[str, Any]]
+) -> Callable[[Path, IngestSettings], Recording]:
+    """``read_file`` of a text format: metadata from the name when it parses."""
+
+    def read_file(path: Path, settings: IngestSettings) -> Recording:
+        raw = read_raw_text(path, settings.max_file_mb)
+        try:
+            meta = parse_name(path)
+        except InputFileError:
+            meta = {"recording_id": path.stem}
+        return from_text(raw, meta)
+
+    return read_file
+
+
+def _read_utkinect(item: RawItem, settings: IngestSettings) -> Recording:
+    meta = item.metadata
+    joints = utkinect.read_utkinect_joints(item.path, settings.max_file_mb)
+    return utkinect.recording_from_segment(
+        joints, item.path, meta["recording"], meta["motion"], meta["start"], meta["end"],
+        extra={"label_file": meta.get("label_file", "")},
+    )  # fmt: skip
+
+
+def _read_utkinect_file(path: Path, settings: IngestSettings) -> Recording:
+    """A whole UTKinect joints file as one unlabelled recording."""
+    joints = utkinect.read_utkinect_joints(path, settings.max_file_mb)
+    return utkinect.recording_from_segment(
+        joints, path, path.stem.removeprefix("joints_"), "", -np.inf, np.inf
+    )
+
+
+def _looks_utkinect(first_line: str) -> bool:
+    """61 numbers: frame id + 20 joints × (x, y, z)."""
+    fields = first_line.split()
+    if len(fields) != 61:
+        return False
+    try:
+        [float(v) for v in fields]
+    except ValueError:
+        return False
+    return True
+
+
+def _name_extras(parse_name: Callable[[Path], dict[str, Any]]) -> Callable[[Path, str, IngestSettings], dict[str, Any]]:
+    return lambda path, _rid, _settings: {"extra": parse_name(path)["extra"]}
+
+
+#: The registry: one adapter per format module, in format-detection order.
+ADAPTERS: Mapping[str, SourceAdapter] = MappingProxyType({
+    "canonical": SourceAdapter(
+        "canonical", 2, lambda raw, s, _ls: _discover_canonical(raw, s), _read_canonical,
+        lambda path, s: canonical.read_canonical_csv(path, max_file_mb=s.max_file_mb),
+        canonical.looks_canonical,
+    ),
+    "kinder-gator": SourceAdapter(
+        "kinder-gator", 1,
+        _NamedFiles("kinder-gator", kinder_gator.kinder_gator_files, kinder_gator.parse_kinder_gator_name,
+                    "kg_", kinder_gator.DATASET, "*.csv", True),
+        _text_reader(kinder_gator.recording_from_kinder_gator_text),
+        _text_file_reader(kinder_gator.recording_from_kinder_gator_text, kinder_gator.parse_kinder_gator_name),
+        kinder_gator.looks_kinder_gator, _name_extras(kinder_gator.parse_kinder_gator_name),
+    ),
+    "irds": SourceAdapter(
+        "irds", 2,
+        _NamedFiles("irds", irds.irds_files, irds.parse_irds_name, "irds_", irds.DATASET, "*.txt", False),
+        _text_reader(irds.recording_from_irds_text),
+        _text_file_reader(irds.recording_from_irds_text, irds.parse_irds_name),
+        irds.looks_irds, _name_extras(irds.parse_irds_name),
+    ),
+    "utkinect": SourceAdapter(
+        "utkinect", 1, lambda raw, s, _ls: _confine(_discover_utkinect(raw, s), raw, s),
+        _read_utkinect, _read_utkinect_file, _looks_utkinect,
+        lambda path, rid, s: _utkinect_segment_bounds(path, rid, s),
+        lambda s: s.utkinect_min_frames,
+    ),
+})  # fmt: skip
+if set(ADAPTERS) != set(SOURCES):  # pragma: no cover - a format added to one place only
+    raise AssertionError(f"adapters {sorted(ADAPTERS)} != SourceFormat {sorted(SOURCES)}")
+
+
+def _settings_for(source: str, settings: IngestSettings) -> IngestSettings:
+    """The validation settings of a format (its own minimum length)."""
+    min_frames = ADAPTERS[source].min_frames(settings)
+    if min_frames == settings.min_frames:
+        return settings
+    return settings.model_copy(update={"min_frames": min_frames})
+
+
 def discover(
     source: str,
     raw_dir: str | Path,
@@ -375,25 +558,7 @@ def discover(
     if not raw_dir.is_dir():
         raise PipelineError(f"raw folder not found: {raw_dir}")
     chosen = _resolve_label_set(source, label_set, settings)
-    if source == "canonical":
-        return _discover_canonical(raw_dir, settings)
-    if source == "utkinect":
-        return _confine(_discover_utkinect(raw_dir, settings), raw_dir, settings)
-    if source == "kinder-gator":
-        files = kinder_gator.kinder_gator_files(raw_dir)
-        found = _discover_named_files(
-            source, files, kinder_gator.parse_kinder_gator_name, "kg_",
-            kinder_gator.DATASET, 1, chosen,
-        )  # fmt: skip
-    else:
-        files = irds.irds_files(raw_dir)
-        found = _discover_named_files(
-            source, files, irds.parse_irds_name, "irds_", irds.DATASET, 2, None
-        )
-    if not files:
-        kind = "*.csv" if source == "kinder-gator" else "*.txt"
-        raise PipelineError(f"no {source} files ({kind}) under {raw_dir}")
-    return _confine(found, raw_dir, settings)
+    return ADAPTERS[source].discover(raw_dir, settings, chosen)
 
 
 def _confine(
@@ -428,50 +593,12 @@ def read_item(item: RawItem, settings: IngestSettings) -> Recording:
     InputFileError
         Any reader problem.
     """
+    _check_source(item.source)
     meta = item.metadata
-    if item.source == "canonical":
-        rec = canonical.read_canonical_csv(
-            item.path,
-            recording_id=item.item_id,
-            dataset=meta.get("dataset", ""),
-            subject=str(meta.get("subject", "")),
-            motion=str(meta.get("motion", "")),
-            repetition=int(meta.get("repetition", 0)),
-            source=str(meta.get("origin", "canonical")),
-            max_file_mb=settings.max_file_mb,
-            sensor=str(meta.get("sensor", "") or ""),
-            max_frames=int(getattr(settings, "max_frames", 36_000)),
-        )
-    elif item.source == "kinder-gator":
-        raw = read_raw_text(item.path, settings.max_file_mb)
-        name_meta = {k: meta[k] for k in ("subject", "motion", "repetition")}
-        name_meta["recording_id"] = item.item_id
-        name_meta["extra"] = dict(meta.get("extra", {}))
-        rec = kinder_gator.recording_from_kinder_gator_text(raw, name_meta)
-    elif item.source == "irds":
-        raw = read_raw_text(item.path, settings.max_file_mb)
-        name_meta = {k: meta[k] for k in ("subject", "motion", "repetition")}
-        name_meta["recording_id"] = item.item_id
-        name_meta["extra"] = dict(meta.get("extra", {}))
-        rec = irds.recording_from_irds_text(raw, name_meta)
-    elif item.source == "utkinect":
-        joints = utkinect.read_utkinect_joints(item.path, settings.max_file_mb)
-        rec = utkinect.recording_from_segment(
-            joints, item.path, meta["recording"], meta["motion"], meta["start"], meta["end"],
-            extra={"label_file": meta.get("label_file", "")},
-        )  # fmt: skip
-    else:
-        _check_source(item.source)
-        raise AssertionError(item.source)
+    rec = ADAPTERS[item.source].read(item, settings)
     if "label" in meta:
         rec.extra["label"] = meta["label"]
     return rec
-
-
-def _settings_for(item: RawItem, settings: IngestSettings) -> IngestSettings:
-    if item.source == "utkinect":
-        return settings.model_copy(update={"min_frames": settings.utkinect_min_frames})
-    return settings
 
 
 def load_item(item: RawItem, settings: IngestSettings) -> Recording:
@@ -487,7 +614,7 @@ def load_item(item: RawItem, settings: IngestSettings) -> Recording:
     InputFileError
         Reader or validation failure, with its ``code``.
     """
-    return validate_recording(read_item(item, settings), _settings_for(item, settings))
+    return validate_recording(read_item(item, settings), _settings_for(item.source, settings))
 
 
 def ingest_items(
@@ -522,7 +649,7 @@ def ingest_items(
         rec: Recording | None = None
         try:
             rec = read_item(item, settings)
-            rec = validate_recording(rec, _settings_for(item, settings))
+            rec = validate_recording(rec, _settings_for(item.source, settings))
         except Exception as exc:  # one odd file must never stop a batch
             if not isinstance(exc, InputFileError):
                 exc = InputFileError(
@@ -584,20 +711,9 @@ def detect_format(path: str | Path, max_file_mb: float | None = None) -> str:
     path = Path(path)
     raw = read_raw_text(path, max_file_mb)
     first = raw.text.lstrip().split("\n", 1)[0]
-    if canonical.looks_canonical(first):
-        return "canonical"
-    if kinder_gator.looks_kinder_gator(first):
-        return "kinder-gator"
-    if irds.looks_irds(first):
-        return "irds"
-    fields = first.split()
-    if len(fields) == 61:
-        try:
-            [float(v) for v in fields]
-        except ValueError:
-            pass
-        else:
-            return "utkinect"
+    for name, adapter in ADAPTERS.items():
+        if adapter.looks_like(first):
+            return name
     raise InputFileError(
         path,
         "unknown recording format (expected a canonical CSV, a Kinder-Gator CSV, an IRDS raw "
@@ -640,28 +756,8 @@ def read_recording_file(
     if source is None:
         source = detect_format(path, settings.max_file_mb)
     _check_source(source)
-    if source == "canonical":
-        rec = canonical.read_canonical_csv(path, max_file_mb=settings.max_file_mb)
-    elif source == "kinder-gator":
-        raw = read_raw_text(path, settings.max_file_mb)
-        try:
-            meta = kinder_gator.parse_kinder_gator_name(path)
-        except InputFileError:
-            meta = {"recording_id": path.stem}
-        rec = kinder_gator.recording_from_kinder_gator_text(raw, meta)
-    elif source == "irds":
-        raw = read_raw_text(path, settings.max_file_mb)
-        try:
-            meta = irds.parse_irds_name(path)
-        except InputFileError:
-            meta = {"recording_id": path.stem}
-        rec = irds.recording_from_irds_text(raw, meta)
-    else:
-        joints = utkinect.read_utkinect_joints(path, settings.max_file_mb)
-        rec = utkinect.recording_from_segment(
-            joints, path, path.stem.removeprefix("joints_"), "", -np.inf, np.inf
-        )
-        settings = settings.model_copy(update={"min_frames": settings.utkinect_min_frames})
+    rec = ADAPTERS[source].read_file(path, settings)
+    settings = _settings_for(source, settings)
     return validate_recording(rec, settings) if validate else rec
 
 
@@ -738,10 +834,5 @@ def load_ledger_recording(
         "repetition": int(row.get("repetition", 0) or 0),
         "origin": str(row.get("source", "") or fmt),
     }
-    if fmt == "kinder-gator":
-        meta["extra"] = kinder_gator.parse_kinder_gator_name(path)["extra"]
-    elif fmt == "irds":
-        meta["extra"] = irds.parse_irds_name(path)["extra"]
-    elif fmt == "utkinect":
-        meta.update(_utkinect_segment_bounds(path, rid, settings))
+    meta.update(ADAPTERS[fmt].ledger_metadata(path, rid, settings))
     return load_item(RawItem(rid, fmt, str(path), meta), settings)
