@@ -70,7 +70,7 @@ def read_raw_text(path: str | Path, max_file_mb: float | None = None) -> RawText
         if max_file_mb is not None and size > max_file_mb * 1024 * 1024:
             raise InputFileError(
                 path,
-                f"file is {size / 1024 / 1024:.1f} MiB, over the {max_file_mb:g} MiB limit "
+                f"file is {size / 1024 / 1024:.3g} MiB, over the {max_file_mb:g} MiB limit "
                 "(ingest.max_file_mb)",
                 "too_large",
             )
