@@ -34,7 +34,7 @@ def physics_dir(settings: Settings) -> Path:
 
 @task(name="physics-motion")
 def physics_motion_task(
-    processed_dir: str, recording_ids: list[str], settings: Settings, dataset: str
+    processed_dir: str, recording_ids: list[str], settings: Settings, dataset: str, motion: str
 ) -> list[dict[str, Any]]:
     """Simulate the three versions of one motion's sampled recordings."""
     from pipeline.library.build import default_trajectory_fn
@@ -53,10 +53,24 @@ def physics_motion_task(
             settings,
             traj_fn,
             dataset=dataset,
-            motion=str(g["motion"].iloc[0]),
+            motion=motion,
             recording_id=str(rid),
         )
     return rows
+
+
+def labelled_recordings(ledger: pd.DataFrame) -> pd.DataFrame:
+    """``recording_id, motion`` of the processed recordings, ``motion`` = the class label.
+
+    With a label set (KG-10) only the recordings it labels are kept, named by their label.
+    """
+    ok = ledger[ledger["status"] == "processed"]
+    if "label" in ok.columns:
+        label = ok["label"].fillna("").astype(str)
+        keep = (label != "").to_numpy()
+        if keep.any():
+            return pd.DataFrame({"recording_id": ok["recording_id"], "motion": label})[keep]
+    return ok[["recording_id", "motion"]]
 
 
 def _merge_write(path: Path, table: pd.DataFrame, dataset: str) -> pd.DataFrame:
@@ -79,9 +93,8 @@ def physics_flow(
 
     processed = Path(processed_dir or Path(settings.paths.processed_dir) / dataset)
     ledger = read_ledger(layout.ProcessedLayout(processed).ledger)
-    ok = ledger[ledger["status"] == "processed"]
     p = settings.physics
-    sample = sample_recordings(ok[["recording_id", "motion"]], p.sample_per_motion, p.sample_seed)
+    sample = sample_recordings(labelled_recordings(ledger), p.sample_per_motion, p.sample_seed)
     by_motion = {m: list(g["recording_id"]) for m, g in sample.groupby("motion", sort=True)}
     which = "all" if p.sample_per_motion == 0 else f"≤ {p.sample_per_motion} per motion"
     say(
@@ -91,7 +104,7 @@ def physics_flow(
     )
     start = time.perf_counter()
     futures = {
-        m: physics_motion_task.submit(str(processed), ids, settings, dataset)
+        m: physics_motion_task.submit(str(processed), ids, settings, dataset, m)
         for m, ids in by_motion.items()
     }
     rows = [row for f in futures.values() for row in f.result()]
