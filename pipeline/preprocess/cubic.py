@@ -4,8 +4,8 @@ The same spline as ``scipy.interpolate.CubicSpline(x, y, axis=0)`` with its defa
 ``bc_type="not-a-knot"`` (values agree to float64 rounding; ``tests/preprocess/
 test_kernels.py`` checks it), without that class's per-call validation and
 ``PPoly`` machinery and without importing ``scipy.interpolate`` (0.6 s of a cold
-``predict``): knot slopes from one tridiagonal solve (dense ``numpy.linalg.solve`` up to
-``DENSE_MAX_KNOTS`` knots, ``scipy.linalg.solve_banded`` beyond),
+``predict``): knot slopes from one banded solve (``scipy.linalg.solve_banded``, O(n); a dense
+solve was tried and dropped: with a threaded BLAS on a loaded machine it is slower),
 then Hermite evaluation of every query point at once.
 
 Special cases as in SciPy: 2 knots give the straight line; 3 knots give the
@@ -15,10 +15,7 @@ parabola through them.
 from __future__ import annotations
 
 import numpy as np
-
-#: Up to this many knots the tridiagonal system is solved densely with numpy (fast for
-#: Kinect-length recordings, and no ``scipy.linalg`` import on a cold start).
-DENSE_MAX_KNOTS = 200
+from scipy.linalg import solve_banded
 
 
 def _knot_slopes(x: np.ndarray, y: np.ndarray, dx: np.ndarray, slope: np.ndarray) -> np.ndarray:
@@ -42,11 +39,6 @@ def _knot_slopes(x: np.ndarray, y: np.ndarray, dx: np.ndarray, slope: np.ndarray
     b[0] = ((dxr[0] + 2 * d0) * dxr[1] * slope[0] + dxr[0] ** 2 * slope[1]) / d0
     ab[1, -1], ab[-1, -2] = dx[-2], d1
     b[-1] = (dxr[-1] ** 2 * slope[-2] + (2 * d1 + dxr[-1]) * dxr[-2] * slope[-1]) / d1
-    if n <= DENSE_MAX_KNOTS:
-        dense = np.diag(ab[1]) + np.diag(ab[0, 1:], 1) + np.diag(ab[-1, :-1], -1)
-        return np.linalg.solve(dense, b)
-    from scipy.linalg import solve_banded
-
     return solve_banded((1, 1), ab, b, overwrite_ab=True, overwrite_b=True, check_finite=False)
 
 
@@ -71,7 +63,9 @@ def cubic_spline(x: np.ndarray, y: np.ndarray, xq: np.ndarray) -> np.ndarray:
     y = np.asarray(y, dtype=np.float64)
     xq = np.asarray(xq, dtype=np.float64)
     if x.ndim != 1 or x.shape[0] < 2 or y.shape[0] != x.shape[0]:
-        raise ValueError(f"need x of shape (n≥2,) and y of shape (n, ...), got {x.shape}, {y.shape}")
+        raise ValueError(
+            f"need x of shape (n≥2,) and y of shape (n, ...), got {x.shape}, {y.shape}"
+        )
     dx = np.diff(x)
     if np.any(dx <= 0):
         raise ValueError("x must be strictly increasing")
