@@ -23,8 +23,8 @@ import pandas as pd
 
 from pipeline.atomic import write_with_atomic
 from pipeline.errors import InputFileError
+from pipeline.ingest.fastcsv import numeric_columns
 from pipeline.ingest.rawfile import RawText, check_line_count, read_raw_text
-from pipeline.ingest.tables import PARTIAL_ROWS_KEY, check_columns, numeric_block, parse_csv_text
 from pipeline.joints import INFERRED, JOINT_INDEX, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
 from pipeline.layout import MANIFEST_FILE
 from pipeline.recording import Recording
@@ -199,10 +199,8 @@ def recording_from_text(
     """
     path = raw.path
     check_line_count(raw, max_frames)
-    frame = parse_csv_text(raw.text, path)
-    check_columns(frame, path, canonical_columns())
-    block = numeric_block(frame, list(_READ_ORDER), path)
-    n_partial = int(frame.attrs.get(PARTIAL_ROWS_KEY, 0))
+    # fast for a clean table, pandas' careful path (and its errors) otherwise
+    block, n_partial = numeric_columns(raw.text, path, _READ_ORDER)
     n, n_c = block.shape[0], 3 * len(KINECT_V2_JOINTS)
     time_s, coords, states_f = block[:, 0], block[:, 1 : 1 + n_c], block[:, 1 + n_c :]
 
