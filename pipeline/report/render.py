@@ -2,7 +2,8 @@
 
 :func:`build_report` is the stage's entry point: read the inputs, build the sections
 (writing ``figures/*.png``), render both documents from the same sections and write
-them atomically. The HTML is self-contained except for the PNGs, which it references
+them atomically. The HTML comes from the Jinja2 templates in ``templates/`` (page, table,
+CSS, script); every value is escaped as ``html.escape`` does. It is self-contained except for the PNGs, which it references
 by relative ``figures/...`` paths; a small inline script records how many images
 loaded (``data-images-total`` / ``data-images-loaded`` on ``<body>``) for
 :mod:`pipeline.report.check`.
@@ -13,53 +14,58 @@ from __future__ import annotations
 import html
 import re
 from datetime import UTC, datetime
+from functools import lru_cache
 from pathlib import Path
+
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+from markupsafe import Markup
 
 from pipeline import layout
 from pipeline.atomic import write_text_atomic
 from pipeline.report.document import FigureRef, Heading, Paragraph, Section
 from pipeline.report.load import SYNTHETIC_LABEL, ReportData, load_report_data
 from pipeline.report.sections import build_sections, synthetic_banner
-from pipeline.report.tables import Table
+from pipeline.report.tables import Link, Table, is_numeric_cell
 
 DEFAULT_TITLE = "Kinect → NAO motion pipeline: report"
 
-_CSS = """
-body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0 auto;
-       max-width: 72rem; padding: 1rem 2rem 4rem; line-height: 1.45; color: #222; }
-h1 { border-bottom: 2px solid #444; padding-bottom: .3rem; }
-h2 { margin-top: 2.5rem; border-bottom: 1px solid #bbb; padding-bottom: .2rem; }
-table { border-collapse: collapse; margin: 1rem 0; font-size: .9rem; }
-caption { caption-side: top; text-align: left; font-weight: 600; padding: .3rem 0; }
-th, td { border: 1px solid #ccc; padding: .25rem .5rem; vertical-align: top; }
-th { background: #f0f0f0; text-align: left; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-tbody tr:nth-child(even) { background: #fafafa; }
-figure { margin: 1.2rem 0; }
-figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
-figcaption { font-size: .9rem; color: #444; }
-p.source, p.table-note { font-size: .85rem; color: #555; }
-p.not-run { font-style: italic; color: #8a5a00; background: #fff8e6; padding: .4rem .6rem; }
-p.warning, .synthetic-banner { background: #fde8e8; border-left: 5px solid #c0392b; padding: .5rem .8rem;
-       font-weight: 600; color: #7b1d12; }
-span.missing { color: #a00; }
-code { background: #f3f3f3; padding: 0 .2rem; border-radius: 3px; }
-nav ol { columns: 2; }
-"""
-
-_SCRIPT = """
-window.addEventListener("load", function () {
-  var images = Array.prototype.slice.call(document.images);
-  var loaded = images.filter(function (img) { return img.complete && img.naturalWidth > 0; });
-  document.body.dataset.imagesTotal = String(images.length);
-  document.body.dataset.imagesLoaded = String(loaded.length);
-});
-"""
+_TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 
-def _html_inline(text: str) -> str:
+def _escape(value: object) -> object:
+    """Jinja2 ``finalize``: escape every output like ``html.escape`` (``Markup`` passes as is)."""
+    if isinstance(value, Markup):
+        return value
+    return html.escape(str(value))
+
+
+def _html_inline(text: str) -> Markup:
     """Escape ``text`` and render `backticked` spans as ``<code>``."""
-    return re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(text))
+    return Markup(re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(text)))
+
+
+@lru_cache(maxsize=1)
+def _environment() -> Environment:
+    """The report's Jinja2 environment (templates in ``pipeline/report/templates``)."""
+    env = Environment(
+        loader=FileSystemLoader(str(_TEMPLATES)),
+        autoescape=False,  # every output is escaped by ``finalize`` (html.escape, as before)
+        finalize=_escape,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=StrictUndefined,
+    )
+    env.filters["inline"] = _html_inline
+    env.tests.update(
+        heading=lambda b: isinstance(b, Heading),
+        paragraph=lambda b: isinstance(b, Paragraph),
+        figure=lambda b: isinstance(b, FigureRef),
+        table=lambda b: isinstance(b, Table),
+        link=lambda c: isinstance(c, Link),
+        numeric=is_numeric_cell,
+    )
+    return env
 
 
 def render_markdown(
@@ -98,44 +104,22 @@ def render_markdown(
 def render_html(
     title: str, sections: list[Section], banner: Paragraph | None, generated_utc: str
 ) -> str:
-    """The report as one HTML page (inline CSS and script; figures by relative path)."""
-    esc = html.escape
-    out = [
-        "<!DOCTYPE html>",
-        '<html lang="en">',
-        "<head>",
-        '<meta charset="utf-8">',
-        '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{esc(title)}</title>",
-        f"<style>{_CSS}</style>",
-        "</head>",
-        "<body>",
-        f"<h1>{esc(title)}</h1>",
-        f"<p>Generated {esc(generated_utc)}.</p>",
-    ]
-    if banner is not None:
-        out.append(f'<p class="synthetic-banner">{_html_inline(banner.text)}</p>')
-    out.append("<nav><ol>")
-    out += [f'<li><a href="#{esc(s.key)}">{esc(s.title)}</a></li>' for s in sections]
-    out.append("</ol></nav>")
-    for i, sec in enumerate(sections, start=1):
-        out.append(f'<section id="{esc(sec.key)}">')
-        out.append(f"<h2>{i}. {esc(sec.title)}</h2>")
-        for b in sec.blocks:
-            if isinstance(b, Heading):
-                out.append(f"<h3>{esc(b.text)}</h3>")
-            elif isinstance(b, Paragraph):
-                out.append(f'<p class="{esc(b.kind)}">{_html_inline(b.text)}</p>')
-            elif isinstance(b, FigureRef):
-                out.append(
-                    f'<figure><img src="{esc(b.src)}" alt="{esc(b.caption)}" loading="eager">'
-                    f"<figcaption>{esc(b.caption)}</figcaption></figure>"
-                )
-            elif isinstance(b, Table):
-                out.append(b.to_html())
-        out.append("</section>")
-    out += [f"<script>{_SCRIPT}</script>", "</body>", "</html>"]
-    return "\n".join(out) + "\n"
+    """The report as one HTML page (``templates/report.html.j2``: inline CSS and script;
+    figures by relative path)."""
+    env = _environment()
+    return env.get_template("report.html.j2").render(
+        title=title,
+        sections=sections,
+        banner=banner,
+        generated=generated_utc,
+        css=Markup((_TEMPLATES / "report.css").read_text(encoding="utf-8")),
+        script=Markup((_TEMPLATES / "report.js").read_text(encoding="utf-8")),
+    )
+
+
+def render_table_html(table: Table) -> str:
+    """One table as HTML (``templates/table.html.j2``)."""
+    return _environment().get_template("table.html.j2").render(b=table)
 
 
 def default_title(data: ReportData) -> str:

@@ -9,7 +9,6 @@ parse them back.
 
 from __future__ import annotations
 
-import html
 import math
 import re
 from collections.abc import Callable
@@ -128,6 +127,11 @@ Cell = str | Link
 _NUMERIC_CELL = re.compile(r"^[-+–0-9.,%\[\]\s e]+$")
 
 
+def is_numeric_cell(cell: Cell) -> bool:
+    """Whether a (non-link) cell holds a number, right-aligned in HTML."""
+    return isinstance(cell, str) and bool(_NUMERIC_CELL.match(cell)) and bool(cell.strip())
+
+
 def _md_escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -179,32 +183,9 @@ class Table:
 
     def to_html(self) -> str:
         """An HTML ``<table>`` with a ``<caption>``, header and body (all text escaped)."""
-        esc = html.escape
-        parts = [
-            f'<table id="{esc(self.key)}">',
-            f"<caption>{esc(self.caption)}</caption>",
-            "<thead><tr>",
-        ]
-        parts += [f"<th>{esc(c)}</th>" for c in self.columns]
-        parts.append("</tr></thead><tbody>")
-        for row in self.rows:
-            parts.append("<tr>")
-            for c in row:
-                if isinstance(c, Link):
-                    inner = (
-                        f'<a href="{esc(c.href)}">{esc(c.text)}</a>'
-                        if c.href is not None
-                        else f'<span class="missing">{esc(str(c))}</span>'
-                    )
-                    parts.append(f"<td>{inner}</td>")
-                else:
-                    cls = ' class="num"' if _NUMERIC_CELL.match(c) and c.strip() else ""
-                    parts.append(f"<td{cls}>{esc(c)}</td>")
-            parts.append("</tr>")
-        parts.append("</tbody></table>")
-        if self.note:
-            parts.append(f'<p class="table-note">{esc(self.note)}</p>')
-        return "\n".join(parts) + "\n"
+        from pipeline.report.render import render_table_html
+
+        return render_table_html(self)
 
     def to_records(self) -> list[dict[str, str]]:
         """Rows as ``{column: text}`` dicts (for ``prefect.artifacts.create_table_artifact``)."""
