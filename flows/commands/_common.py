@@ -62,7 +62,7 @@ def output_folders(settings: Settings) -> list[str]:
 
 def run_flow(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     """Run a flow function inside the project's quiet Prefect session."""
-    from flows.runtime import configure_environment, prefect_session
+    from flows.runtime import configure_environment, note_progress, prefect_session
     from pipeline.locking import output_lock
 
     settings = next((a for a in args if isinstance(a, Settings)), None)
@@ -71,6 +71,7 @@ def run_flow(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     configure_environment()
     os.environ.setdefault("OMP_NUM_THREADS", "2")
     command = getattr(fn, "__name__", "flow").removeprefix("run_")
+    note_progress(command, 0, 1)  # a stage without batches keeps nothing until it ends
     with output_lock(folders, command, wait_s), prefect_session():
         return fn(*args, **kwargs)
 

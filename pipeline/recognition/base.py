@@ -33,7 +33,7 @@ from typing import Any, ClassVar, Self
 import numpy as np
 
 from pipeline import layout
-from pipeline.errors import DataContractError
+from pipeline.errors import DataContractError, PipelineError
 
 SIDECAR_NAME = layout.MODEL_SIDECAR_FILE
 SIDECAR_FORMAT = "kinect-nao-model"
@@ -394,7 +394,16 @@ class MotionClassifier:
         obj.n_train_ = meta.get("n_train")
         obj.n_val_ = meta.get("n_val")
         obj.metadata_ = meta
-        obj._read_model(model_path, meta.get("state") or {})
+        try:
+            obj._read_model(model_path, meta.get("state") or {})
+        except PipelineError:
+            raise
+        except Exception as exc:  # a damaged or incompatible file: one clear error naming it
+            detail = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+            raise DataContractError(
+                f"{model_path}: cannot load this {meta['estimator']} model (corrupted, truncated or "
+                f"incompatible with this version): {detail}"
+            ) from None
         return obj
 
     # -- subclass hooks -------------------------------------------------------------------

@@ -54,6 +54,8 @@ def test_kinder_gator_every_file_accounted_for(kinder_gator, kinder_gator_dir):
     assert ledger["subject"].nunique() == 20
     assert (ledger["kinect_version"] == 1).all()
     assert ledger["source_sha256"].str.fullmatch(r"[0-9a-f]{64}").all()
+    assert (ledger["sensor"] == "kinect_v1").all()
+    assert ledger.loc[ledger["status"] == "processed", "n_partial_rows_dropped"].sum() == 0
 
 
 def test_kinder_gator_quarantine_is_the_one_collapsed_skeleton(kinder_gator):
@@ -203,3 +205,28 @@ def test_ledger_rows_reload_the_same_recordings(utk, kinder_gator):
         back = load_ledger_recording(row)
         assert_allclose(back.positions, rec.positions, equal_nan=True)
         assert back.extra["label"] == row["label"]
+
+
+def test_every_real_dataset_passes_the_accounting(
+    kinder_gator, kinder_gator_dir, utk, utkinect_dir, irds_data, irds_dir
+):
+    from pipeline.ingest.accounting import check_accounting
+
+    assert check_accounting("kinder-gator", kinder_gator_dir, kinder_gator[1])["raw_files"] == 1159
+    assert check_accounting("utkinect", utkinect_dir, utk[1])["raw_files"] > 0
+    assert check_accounting("irds", irds_dir, irds_data[1])["raw_files"] == 188
+    assert (irds_data[1]["sensor"] == "kinect_v2").all() and (utk[1]["sensor"] == "kinect_v1").all()
+
+
+def test_new_plausibility_rules_quarantine_no_real_recording(kinder_gator, utk, irds_data):
+    new = {
+        "frozen",
+        "teleport",
+        "mostly_inferred",
+        "too_long",
+        "mirrored",
+        "wrong_delimiter",
+        "unsafe_name",
+    }
+    for _, ledger in (kinder_gator, utk, irds_data):
+        assert not set(ledger["reason_code"]) & new

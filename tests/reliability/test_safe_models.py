@@ -170,3 +170,19 @@ def test_torch_weights_loader_refuses_pickled_code(tmp_path):
     path.write_bytes(b"not a zip")
     with pytest.raises(DataContractError, match=str(path)):
         load_torch_weights(path)
+
+
+def test_incompatible_cnn_weights_give_one_clear_error(tmp_path):
+    torch = pytest.importorskip("torch")
+    from pipeline.recognition.cnn import CNNClassifier
+
+    X, y = _data(n=12, frames=24)
+    model = CNNClassifier(epochs=1, seed=0).fit(X, y)
+    out = tmp_path / "cnn"
+    model.save(out)
+    weights = torch.load(out / "model.pt", weights_only=True)
+    torch.save({k: v[..., :1] for k, v in weights.items()}, out / "model.pt")  # wrong shapes
+    _resign(out)
+    with pytest.raises(DataContractError) as info:
+        load_classifier(out)
+    assert str(out / "model.pt") in str(info.value) and "\n" not in str(info.value)
