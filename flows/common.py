@@ -6,7 +6,7 @@ import hashlib
 import json
 import sys
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -109,6 +109,3 @@ def say(message: str) -> None:
     """Print one progress line and flush (so it shows under `make`)."""
     print(message, file=sys.stdout, flush=True)
 
-
-def as_list(x: Iterable[T] | None) -> list[T]:
-    return list(x) if x is not None else []

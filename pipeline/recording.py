@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.joints import KINECT_V2_JOINTS, NOT_TRACKED
+from pipeline.joints import KINECT_V2_JOINTS
 
 
 @dataclass
@@ -78,12 +78,6 @@ class Recording:
     def duration_s(self) -> float:
         """Time between the first and last frame, seconds."""
         return float(self.time_s[-1] - self.time_s[0]) if self.n_frames else 0.0
-
-    def tracked_mask(self, include_inferred: bool = True) -> np.ndarray:
-        """Boolean mask (n_frames, 25) of usable joint samples."""
-        if include_inferred:
-            return self.states != NOT_TRACKED
-        return self.states == 2
 
     def metadata(self) -> dict[str, Any]:
         """The scalar metadata as a plain dict (for ledgers and manifests)."""

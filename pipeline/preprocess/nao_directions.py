@@ -157,25 +157,6 @@ def shank_direction(
     return _leg_chain(rotate_y(-E_Z, hp), side, hip_yaw_pitch, hip_roll)
 
 
-def foot_direction(
-    side: str,
-    hip_yaw_pitch: np.ndarray,
-    hip_roll: np.ndarray,
-    hip_pitch: np.ndarray,
-    knee_pitch: np.ndarray,
-    ankle_pitch: np.ndarray,
-    ankle_roll: np.ndarray,
-) -> np.ndarray:
-    """Foot (sole forward) direction ``R_n(γ)·Rx(HR)·Ry(HP+KP+AP)·Rx(AR)·e_x``."""
-    pitch = (
-        np.asarray(hip_pitch, dtype=np.float64)
-        + np.asarray(knee_pitch, dtype=np.float64)
-        + np.asarray(ankle_pitch, dtype=np.float64)
-    )
-    v = rotate_y(rotate_x(E_X, ankle_roll), pitch)
-    return _leg_chain(v, side, hip_yaw_pitch, hip_roll)
-
-
 def head_up_direction(head_yaw: np.ndarray, head_pitch: np.ndarray) -> np.ndarray:
     """Head-up axis ``Rz(HY)·Ry(HPh)·e_z`` (shapes as :func:`upper_arm_direction`)."""
     return rotate_z(rotate_y(E_Z, head_pitch), head_yaw)
