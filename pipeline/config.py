@@ -262,7 +262,7 @@ class ContactsSettings(_Section):
     speed_off_mps: float = Field(0.8, gt=0)
     #: A foot that moves more than this along the floor within ``slip_window_s`` is off
     #: the floor (a loaded foot does not slide), metres, seconds.
-    slip_m: float = Field(0.10, gt=0)
+    slip_m: float = Field(0.05, gt=0)
     slip_window_s: float = Field(0.5, gt=0)
     #: Contact or swing phases shorter than this are merged into their neighbours, seconds.
     min_phase_s: float = Field(0.1, ge=0)

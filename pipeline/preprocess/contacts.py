@@ -258,7 +258,8 @@ def _cell_lows(xy: np.ndarray, h: np.ndarray, cell_m: float, q: float) -> np.nda
 
 
 def _tilted_normal(points: np.ndarray, up: np.ndarray, settings: ContactsSettings) -> np.ndarray:
-    """Tilt ``up`` to the plane through the lowest foot samples when they span the floor."""
+    """Tilt ``up`` to the plane through the lowest foot samples when they span at least
+    ``floor_min_extent_m`` in both floor directions."""
     e1 = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 0.0, 1.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(up, e1)
@@ -268,12 +269,14 @@ def _tilted_normal(points: np.ndarray, up: np.ndarray, settings: ContactsSetting
         return up
     centred = lows[:, :2] - lows[:, :2].mean(axis=0)
     _, vecs = np.linalg.eigh(centred.T @ centred)
-    extent = np.ptp(centred @ vecs, axis=0)
-    if extent.min() < settings.floor_min_extent_m:
+    coords = centred @ vecs
+    spans = np.ptp(coords, axis=0) >= settings.floor_min_extent_m
+    if not spans.all():
         return up
-    design = np.column_stack([lows[:, :2], np.ones(lows.shape[0])])
-    (a, b, _), *_ = np.linalg.lstsq(design, lows[:, 2], rcond=None)
-    normal = up - a * e1 - b * e2
+    design = np.column_stack([coords[:, spans], np.ones(lows.shape[0])])
+    coef, *_ = np.linalg.lstsq(design, lows[:, 2], rcond=None)
+    slope_xy = vecs[:, spans] @ coef[:-1]
+    normal = up - slope_xy[0] * e1 - slope_xy[1] * e2
     normal /= np.linalg.norm(normal)
     tilt = np.degrees(np.arccos(np.clip(normal @ up, -1.0, 1.0)))
     return normal if tilt <= settings.max_floor_tilt_deg else up
@@ -417,10 +420,12 @@ def foot_slip(
 ) -> np.ndarray:
     """Horizontal displacement of each foot across a centred window, metres, shape (n, 2).
 
-    A foot bearing load does not slide: its displacement along the floor between
-    ``t − window_s/2`` and ``t + window_s/2`` (the smaller of its Ankle and Foot joints')
-    stays at the sensor noise. NaN where unknown or where either end of the window is
-    not ``reliable`` (shape (n, 2), optional).
+    A foot bearing load does not slide. The slip at ``t`` is the smaller of its
+    displacements along the floor from ``t − window_s/2`` to ``t`` and from ``t`` to
+    ``t + window_s/2`` (a foot moving on both sides of ``t``; a stance foot next to its
+    touch-down or lift-off is still on one side), the smaller of its Ankle and Foot
+    joints'. NaN where unknown or where the window's ends or ``t`` are not
+    ``reliable`` (shape (n, 2), optional).
     """
     n = smoothed.shape[0]
     half = max(int(round(0.5 * window_s / dt)), 1)
@@ -431,12 +436,14 @@ def foot_slip(
         for k, side in enumerate(SIDES):
             moves = []
             for name in (f"Ankle{side}", f"Foot{side}"):
-                d = _joint(smoothed, name)[i1] - _joint(smoothed, name)[i0]
-                d = d - (d @ up)[:, None] * up
-                moves.append(np.linalg.norm(d, axis=1))
+                x = _joint(smoothed, name)
+                x = x - (x @ up)[:, None] * up
+                back = np.linalg.norm(x - x[i0], axis=1)
+                ahead = np.linalg.norm(x[i1] - x, axis=1)
+                moves.append(np.minimum(back, ahead))
             out[:, k] = np.fmin(*moves)
     if reliable is not None:
-        out[~(reliable[i0] & reliable[i1])] = np.nan
+        out[~(reliable[i0] & reliable[i1] & reliable)] = np.nan
     return out
 
 
@@ -509,7 +516,7 @@ def foot_contacts(
     with np.errstate(invalid="ignore"):
         reliable = reliable & (lift >= -s.max_sink_m)
         slip = foot_slip(smoothed, floor.normal, dt, s.slip_window_s, reliable)
-        enter = reliable & (lift < s.height_on_m) & (speed < s.speed_on_mps)
+        enter = reliable & (speed < s.speed_on_mps) & (lift < s.height_on_m)
         moved = (lift > s.height_off_m) | (speed > s.speed_off_mps) | (slip > s.slip_m)
         leave = reliable & ~enter & moved
     state = hysteresis(enter, leave, initial=True)
