@@ -23,9 +23,11 @@ parallel to the world's.
 Phases (:class:`~pipeline.robot.support.Phase`): the support rule gives them per frame;
 :func:`planned_phases` then makes them plannable: flight (no foot down) becomes double
 support (NAO cannot jump), single-support runs shorter than ``min_single_s`` become
-double support (the foot stays down), and a run that starts within ``min_lead_s`` of
-the recording's start (or ends within it of the end) is shortened, so every recording
-starts and ends on both feet with time to move the CoM.
+double support (the foot stays down), a run that starts within ``min_lead_s`` of the
+recording's start (or ends within it of the end) is shortened, so every recording starts
+and ends on both feet with time to move the CoM, and a switch from one stance foot to
+the other (a step, a lunge) gets at least ``min_switch_s`` (two transfers) of double
+support between them.
 """
 
 from __future__ import annotations
@@ -169,12 +171,39 @@ def _run_table(phase: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.nd
     return starts, np.diff(np.concatenate([starts, [n]]))
 
 
+def _widen_switches(phase: np.ndarray, t: np.ndarray, groups: np.ndarray, min_gap_s: float) -> None:
+    """In place: between single-support runs on different feet, at least ``min_gap_s`` of
+    double support (the single runs are shortened on both sides of a short gap), so the
+    CoM has time to cross from one sole to the other with both feet down."""
+    starts, lengths = _run_table(phase, groups)
+    ends = starts + lengths - 1
+    for k in range(len(starts) - 1):
+        a, b = k, k + 1
+        if phase[starts[a]] == DOUBLE:
+            continue
+        if phase[starts[b]] == DOUBLE and b + 1 < len(starts):
+            b += 1
+        same_group = groups[ends[a]] == groups[starts[b]]
+        sides = phase[starts[a]], phase[starts[b]]
+        if not same_group or sides[1] == DOUBLE or sides[0] == sides[1]:
+            continue
+        t_end, t_start = t[ends[a]], t[starts[b]]
+        missing = min_gap_s - (t_start - t_end)
+        if missing <= 0:
+            continue
+        lo, hi = t_end - missing / 2, t_start + missing / 2
+        span = slice(starts[a], ends[b] + 1)
+        window = (t[span] >= lo) & (t[span] <= hi)
+        phase[span][window] = DOUBLE
+
+
 def planned_phases(
     phase: np.ndarray,
     time_s: np.ndarray,
     groups: np.ndarray,
     min_single_s: float = 0.2,
     min_lead_s: float = 0.5,
+    min_switch_s: float = 1.2,
 ) -> np.ndarray:
     """Make a support-phase sequence plannable (module docstring).
 
@@ -189,6 +218,9 @@ def planned_phases(
         Single-support runs shorter than this become double support.
     min_lead_s : float
         Double support kept at each recording's start and end, seconds.
+    min_switch_s : float
+        Shortest double support between lifts of different feet (a direct left → right
+        switch is widened to it), seconds: two full transfers.
 
     Returns
     -------
@@ -201,6 +233,7 @@ def planned_phases(
     g = pd.Series(t).groupby(groups)
     t0, t1 = g.transform("min").to_numpy(), g.transform("max").to_numpy()
     out[(t - t0 < min_lead_s) | (t1 - t < min_lead_s)] = DOUBLE
+    _widen_switches(out, t, groups, min_switch_s)
     starts, lengths = _run_table(out, groups)
     ends = starts + lengths - 1
     span = t[ends] - t[starts]

@@ -145,7 +145,7 @@ def solve_temporal(
     r = solve_legs(q_ref, phase, target_ref, model, width, iterations=o.ik_iterations)
     for _ in range(o.temporal_passes):
         delta = smooth_in_time(r.q - q_ref, time_s, runs, o.smooth_s)
-        r = solve_legs(q_ref + delta, phase, target_ref, model, width, iterations=o.ik_iterations)
+        r = solve_legs(q_ref + delta, phase, target_ref, model, width, iterations=min(o.ik_iterations, 12))
     return r
 
 
@@ -177,7 +177,7 @@ def plan_balance(
     o = options or PlannedOptions()
     stance = nominal_stance(model)
     q0 = enforce_limits(q_in, model)
-    phase = planned_phases(phase_true, time_s, groups, o.min_single_s, o.min_lead_s)
+    phase = planned_phases(phase_true, time_s, groups, o.min_single_s, o.min_lead_s, 2 * o.transfer_s)
     plan = plan_com(motion_com_world(q0, model), phase, time_s, groups, stance,
                     transfer_s=o.transfer_s, com_margin_m=o.com_margin_m, smooth_s=o.smooth_s)
     target_ref = plan.target - stance.sole_offset[phase]

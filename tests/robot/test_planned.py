@@ -72,9 +72,9 @@ def test_phases_from_contacts_and_planning_rules() -> None:
     assert flight.tolist() == [False, False, False, True] + [False] * 6
     t = np.arange(10) / 10.0
     groups = np.zeros(10, dtype=int)
-    out = planned_phases(phase, t, groups, min_single_s=0.15, min_lead_s=0.0)
+    out = planned_phases(phase, t, groups, min_single_s=0.15, min_lead_s=0.0, min_switch_s=0.0)
     assert out.tolist() == [0, 1, 1, 0, 0, 0, 0, 0, 0, 0]  # one-frame lifts keep the foot down
-    out = planned_phases(phase, t, groups, min_single_s=0.0, min_lead_s=0.25)
+    out = planned_phases(phase, t, groups, min_single_s=0.0, min_lead_s=0.25, min_switch_s=0.0)
     assert out[:3].tolist() == [0, 0, 0] and out[8] == 0
 
 
@@ -189,3 +189,20 @@ def test_hip_roll_rule_stays_available(corpus) -> None:
     codes = {DOUBLE: "double", LEFT: "left", RIGHT: "right"}
     assert set(report["support"]) <= set(codes.values())
     assert np.isfinite(signed_distance_to_polygon(np.zeros((1, 2)), nominal_stance(MODEL).hull)).all()
+
+
+def test_a_direct_switch_between_feet_gets_two_transfers_of_double_support() -> None:
+    """A lunge/step (left stance straight to right stance) is widened so the CoM crosses
+    with both feet down; the ZMP stays inside."""
+    t = np.arange(120) / 30.0
+    phase = np.zeros(120, dtype=np.int8)
+    phase[20:60], phase[60:100] = LEFT, RIGHT
+    out = planned_phases(phase, t, np.zeros(120, dtype=int), 0.2, 0.5, 1.2)
+    dbl = np.flatnonzero(out[20:100] == DOUBLE) + 20
+    assert (out[42:78] == DOUBLE).all() and (out[25:40] == LEFT).all() and (out[80:95] == RIGHT).all()
+    df = motion(120, LShoulderPitch=0.5)
+    df["contact_left"] = ~np.isin(np.arange(120), range(60, 100))
+    df["contact_right"] = ~np.isin(np.arange(120), range(20, 60))
+    _, report = balance_trajectory(df)
+    assert (report["zmp_margin_after"] >= 0).all() and (report["margin_after"] >= 0).all()
+    assert {"left", "right"} <= set(report["support"])
