@@ -198,7 +198,6 @@ def test_a_direct_switch_between_feet_gets_two_transfers_of_double_support() -> 
     phase = np.zeros(120, dtype=np.int8)
     phase[20:60], phase[60:100] = LEFT, RIGHT
     out = planned_phases(phase, t, np.zeros(120, dtype=int), 0.2, 0.5, 1.2)
-    dbl = np.flatnonzero(out[20:100] == DOUBLE) + 20
     assert (out[42:78] == DOUBLE).all() and (out[25:40] == LEFT).all() and (out[80:95] == RIGHT).all()
     df = motion(120, LShoulderPitch=0.5)
     df["contact_left"] = ~np.isin(np.arange(120), range(60, 100))
