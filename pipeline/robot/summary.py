@@ -48,6 +48,16 @@ class StabilitySummary:
         """Plain dict (field → value)."""
         return asdict(self)
 
+    def keys(self) -> list[str]:
+        """Field names: with :meth:`__getitem__`, ``{**summary}`` and ``dict(summary)`` work."""
+        return list(self.__dataclass_fields__)
+
+    def __getitem__(self, name: str) -> float | int:
+        """The field ``name`` (mapping-style read access, for callers written for the dict)."""
+        if name not in self.__dataclass_fields__:
+            raise KeyError(name)
+        return getattr(self, name)
+
 
 def _values(report: pd.DataFrame, column: str) -> np.ndarray:
     if column not in report.columns:
