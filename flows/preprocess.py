@@ -10,7 +10,6 @@ stages it runs, so a rerun on unchanged inputs recomputes nothing.
 from __future__ import annotations
 
 import hashlib
-from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +20,8 @@ from prefect.context import TaskRunContext
 from flows.common import Progress, batched, dataset_name_for, say, stable_hash, task_runner_for
 from pipeline import layout
 from pipeline.config import Settings, write_effective_config
-from pipeline.errors import InputFileError
 from pipeline.ingest.sources import read_items, write_items  # noqa: F401  (read_items: re-export)
-from pipeline.preprocess.batch import remove_stale_parts, write_tensor_file
+from pipeline.preprocess.batch import preprocess_items, remove_stale_parts, write_tensor_file
 from pipeline.recording import sha256_file
 
 #: Source folders whose code, when changed, invalidates the batch cache.
@@ -87,39 +85,7 @@ def preprocess_batch(items: list, settings: Settings, angles_dir: str) -> dict[s
         ``parts``: the Parquet files written (angles and ``../skeleton``);
         ``floors``: one ``floors.parquet`` row per processed recording.
     """
-    from pipeline.ingest.sources import ingest_items
-    from pipeline.preprocess.run import preprocess_outputs
-    from pipeline.preprocess.store import write_angles, write_skeleton
-
-    recordings, rows = ingest_items(items, settings.ingest)
-    row_by_id = {row["recording_id"]: row for row in rows}
-    frames_by_group: dict[tuple[str, str], list[pd.DataFrame]] = defaultdict(list)
-    skeletons_by_group: dict[tuple[str, str], list[pd.DataFrame]] = defaultdict(list)
-    floors: list[dict] = []
-    for rec in recordings:
-        row = row_by_id[rec.recording_id]
-        try:
-            out = preprocess_outputs(rec, settings.preprocess, settings.contacts)
-            frames, quality = out.angles, out.quality
-        except InputFileError as exc:
-            row.update(status="quarantined", reason_code=exc.code, reason=exc.reason)
-            continue
-        for key in ("n_frames", "duration_s", "max_gap_s", "n_long_gaps"):
-            if key in quality:
-                row[key] = quality[key]
-        frames_by_group[(rec.dataset, rec.motion)].append(frames)
-        skeletons_by_group[(rec.dataset, rec.motion)].append(out.skeleton)
-        floors.append(out.floor)
-    part = stable_hash(sorted(it.item_id for it in items))
-    parts = []
-    for (dataset, motion), frames_list in sorted(frames_by_group.items()):
-        path = write_angles(pd.concat(frames_list, ignore_index=True), angles_dir, dataset, motion, part)
-        parts.append(str(path))
-    skeleton_dir = Path(angles_dir).parent / "skeleton"
-    for (dataset, motion), skeleton_list in sorted(skeletons_by_group.items()):
-        path = write_skeleton(pd.concat(skeleton_list, ignore_index=True), skeleton_dir, dataset, motion, part)
-        parts.append(str(path))
-    return {"rows": rows, "parts": parts, "floors": floors}
+    return preprocess_items(items, settings, angles_dir)
 
 
 @task(name="build-tensors")

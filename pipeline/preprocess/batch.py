@@ -116,7 +116,9 @@ def write_tensor_file(processed_dir: str | Path, settings: Settings) -> dict[str
     where = layout.ProcessedLayout(Path(processed_dir))
     labels, groups = labels_and_groups_from_ledger(read_ledger(where.ledger))
     if not labels:
-        raise PipelineError(f"no processed, labelled recordings in {where.root} to build tensors from")
+        raise PipelineError(
+            f"no processed, labelled recordings in {where.root} to build tensors from"
+        )
     frames = read_angles(where.angles, recording_ids=list(labels))
     ds = build_tensors(frames, labels, groups, settings.tensors)
     save_tensors(ds, where.tensors)
