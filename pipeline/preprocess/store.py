@@ -10,7 +10,7 @@
 * **Skeleton** (``<processed>/skeleton/``): the same partitioning, one row per
   resampled frame, :data:`SKELETON_SCHEMA` (``recording_id``, ``frame``, ``time_s``,
   then ``<Joint>_x``, ``<Joint>_y``, ``<Joint>_z`` float32 metres in Kinect camera space
-  for the 25 ``KINECT_V2_JOINTS``; NaN where the joint was not valid): the positions
+  for the 25 ``KINECT_V2_JOINTS``; null/NaN where the joint was not valid): the positions
   that fed the mapping.
 * **Floors** (``<processed>/floors.parquet``): one row per recording,
   :data:`FLOORS_SCHEMA` (``recording_id``, unit up normal ``normal_x/y/z``,
@@ -57,7 +57,7 @@ ANGLES_SCHEMA = pa.schema(
 SKELETON_COLUMNS: tuple[str, ...] = tuple(f"{j}_{a}" for j in KINECT_V2_JOINTS for a in "xyz")
 #: Schema of every skeleton file.
 SKELETON_SCHEMA = pa.schema(
-    [*_KEY_FIELDS, *[pa.field(c, pa.float32(), nullable=False) for c in SKELETON_COLUMNS]]
+    [*_KEY_FIELDS, *[pa.field(c, pa.float32(), nullable=True) for c in SKELETON_COLUMNS]]
 )
 #: Schema of ``floors.parquet``.
 FLOORS_SCHEMA = pa.schema(
@@ -81,10 +81,13 @@ def _partition_value(name: str, value: str) -> str:
 
 
 def _table(frame: pd.DataFrame, schema: pa.Schema, what: str) -> pa.Table:
-    missing = [f.name for f in schema if f.name not in frame.columns and not f.nullable]
+    optional = set(CONTACT_COLUMNS)
+    missing = [f.name for f in schema if f.name not in frame.columns and f.name not in optional]
     if missing:
         raise DataContractError(f"{what} frame lacks columns {missing}")
-    frame = frame.assign(**{f.name: None for f in schema if f.name not in frame.columns})
+    frame = frame.assign(
+        **{c: None for c in optional if c in schema.names and c not in frame.columns}
+    )
     try:
         return pa.Table.from_pandas(frame[list(schema.names)], schema=schema, preserve_index=False)
     except (pa.ArrowInvalid, pa.ArrowTypeError, ValueError) as exc:

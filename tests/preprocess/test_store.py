@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from numpy.testing import assert_allclose
@@ -66,3 +67,56 @@ def test_contract_errors(tmp_path: Path) -> None:
         read_angles(tmp_path, columns=["Elbow"])
     with pytest.raises(ValueError, match="part"):
         write_angles(frames("r", 3, rng), tmp_path, "d", "m", ".hidden")
+
+
+def test_contacts_skeleton_floors_and_old_files(tmp_path: Path) -> None:
+    from pipeline.preprocess.run import skeleton_frame
+    from pipeline.preprocess.store import (
+        SKELETON_COLUMNS,
+        read_floors,
+        read_skeleton,
+        skeleton_positions,
+        write_floors,
+        write_skeleton,
+    )
+
+    rng = np.random.default_rng(3)
+    n = 6
+    contacts = (np.array([1, 1, 0, 0, 1, 1], bool), np.ones(n, bool))
+    new = angle_frame("new", np.arange(n) / 30.0, rng.uniform(-1, 1, (n, 24)), contacts)
+    write_angles(new, tmp_path / "angles", "d", "m", "p1")
+    # a file written before the contact columns existed
+    old = new.drop(columns=["contact_left", "contact_right"]).assign(recording_id="old")
+    pq.write_table(
+        pa.Table.from_pandas(old, preserve_index=False),
+        tmp_path / "angles" / "dataset=d" / "motion=m" / "p0.parquet",
+    )
+    df = read_angles(tmp_path / "angles")
+    assert list(df.columns[-2:]) == ["contact_left", "contact_right"]
+    got = df[df["recording_id"] == "new"]
+    assert got["contact_left"].tolist() == contacts[0].tolist()
+    assert df.loc[df["recording_id"] == "old", "contact_left"].isna().all()
+    assert df[list(NAO_JOINTS)].shape == (2 * n, 24)  # selecting joints by name still works
+
+    pos = rng.normal(size=(n, 25, 3))
+    pos[2, 5] = np.nan
+    write_skeleton(
+        skeleton_frame("new", np.arange(n) / 30.0, pos), tmp_path / "skeleton", "d", "m", "p1"
+    )
+    sk = read_skeleton(tmp_path / "skeleton", recording_ids=["new"])
+    assert list(sk.columns[:5]) == ["dataset", "motion", "recording_id", "frame", "time_s"]
+    assert tuple(sk.columns[5:]) == SKELETON_COLUMNS and sk["SpineBase_x"].dtype == np.float32
+    assert_allclose(skeleton_positions(sk), pos.astype(np.float32), equal_nan=True)
+    with pytest.raises(DataContractError, match="no skeleton"):
+        read_skeleton(tmp_path / "nothing")
+
+    row = {
+        "recording_id": "new",
+        "normal_x": 0.0,
+        "normal_y": 1.0,
+        "normal_z": 0.0,
+        "offset_m": 0.8,
+        "source": "fit",
+    }
+    fl = read_floors(write_floors([row], tmp_path / "floors.parquet"))
+    assert fl.to_dict("records") == [row]
