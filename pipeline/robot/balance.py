@@ -19,7 +19,6 @@ them).
 from __future__ import annotations
 
 import warnings
-from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -27,6 +26,7 @@ import pandas as pd
 from pipeline.config import BalanceSettings
 from pipeline.errors import ConfigError
 from pipeline.joints import NAO_JOINTS
+from pipeline.options import BalanceMethod, SupportRule, options_of
 from pipeline.robot.abtn import (
     abtn_balance,
     enforce_limits,
@@ -51,12 +51,10 @@ from pipeline.robot.support import (
 )
 from pipeline.robot.zmp import StabilityTrack, stability_track
 
-BalanceMethod = Literal["planned", "abtn"]
-SupportRule = Literal["contacts", "hip_roll", "feet", "both"]
-#: The balance methods (``balance.method``), defined once.
-BALANCE_METHODS: tuple[str, ...] = ("planned", "abtn")
-#: The support rules (``balance.support_rule``), defined once.
-SUPPORT_RULES: tuple[str, ...] = ("contacts", "hip_roll", "feet", "both")
+#: The balance methods (``balance.method``) and support rules (``balance.support_rule``):
+#: the Literal aliases of pipeline.options, defined once.
+BALANCE_METHODS: tuple[str, ...] = options_of(BalanceMethod)
+SUPPORT_RULES: tuple[str, ...] = options_of(SupportRule)
 #: Contact columns of the angle store (contract C1).
 CONTACT_COLUMNS: tuple[str, str] = ("contact_left", "contact_right")
 
