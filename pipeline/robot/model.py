@@ -24,14 +24,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from types import MappingProxyType
-from typing import Literal
 
 import numpy as np
 
 from pipeline.errors import ConfigError
 from pipeline.joints import NAO_V5_LIMITS
-
-RobotVersion = Literal["V5", "V4"]
+from pipeline.options import RobotVersion  # noqa: F401  (re-exported; defined once there)
 
 
 @dataclass(frozen=True)
