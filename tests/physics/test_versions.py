@@ -85,3 +85,18 @@ def test_report_blocks_label_synthetic_data(tmp_path, records):
     assert (tmp_path / "figures" / "physics-synthetic.png").is_file()
     empty = SimpleNamespace(reports_dir=tmp_path / "none", is_synthetic=lambda d: False)
     assert physics_blocks(empty, tmp_path / "figures") == []
+
+
+def test_physics_flow_uses_the_label_sets_classes():
+    from flows.physics import labelled_recordings
+
+    ledger = pd.DataFrame({
+        "recording_id": ["a", "b", "c", "d"],
+        "motion": ["Bow", "Touch-your-toes", "Jump", "Bow"],
+        "label": ["bow", "touch_toes", "", "bow"],
+        "status": ["processed", "processed", "processed", "quarantined"],
+    })  # fmt: skip
+    out = labelled_recordings(ledger)
+    assert out.to_dict("list") == {"recording_id": ["a", "b"], "motion": ["bow", "touch_toes"]}
+    plain = ledger.drop(columns="label")
+    assert list(labelled_recordings(plain)["motion"]) == ["Bow", "Touch-your-toes", "Jump"]
