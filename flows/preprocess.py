@@ -149,11 +149,10 @@ def preprocess_flow(
         floors.extend(result.get("floors", []))
         progress.step(note="(cached)" if fut.state.name == "Cached" else "")
     removed = _remove_stale_parts(angles_dir, parts) if angles_dir.exists() else 0
-    if (out / "skeleton").exists():
-        removed += _remove_stale_parts(out / "skeleton", parts)
+    removed += remove_stale_parts(layout.ProcessedLayout(out).skeleton, parts)
     from pipeline.preprocess.store import write_floors
 
-    write_floors(floors, out / "floors.parquet")
+    write_floors(floors, layout.ProcessedLayout(out).floors)
     from pipeline.ingest.accounting import check_accounting
 
     check_accounting(source, raw_dir, pd.DataFrame(rows))  # raw files seen = processed + quarantined
