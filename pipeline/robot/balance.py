@@ -203,7 +203,9 @@ def balance_trajectory(
     -------
     balanced_df : DataFrame
         Same index: the passthrough columns then all 24 ``NAO_JOINTS`` (float64 rad, inside
-        every limit, both HipYawPitch equal).
+        every limit, both HipYawPitch equal). Planned: ``contact_left`` / ``contact_right``
+        are the **output's** contacts (the plan: flight and dropped lifts are double
+        support), added when the input has none; ABTN passes the input's through.
     report_df : DataFrame
         Same index: :data:`REPORT_CORE_COLUMNS` (support phase of the output, the input
         phase, flight, CoM ground projection and ZMP before / after in the world frame,
@@ -233,6 +235,10 @@ def balance_trajectory(
          **{nm: q[:, j] for j, nm in enumerate(NAO_JOINTS)}},
         index=angles_df.index,
     )  # fmt: skip
+    if method == "planned":  # the output's own feet: the plan (flight is double support)
+        support = report["support"].to_numpy()
+        balanced["contact_left"] = support != "right"
+        balanced["contact_right"] = support != "left"
     return balanced, report
 
 

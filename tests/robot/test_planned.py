@@ -205,3 +205,10 @@ def test_a_direct_switch_between_feet_gets_two_transfers_of_double_support() -> 
     _, report = balance_trajectory(df)
     assert (report["zmp_margin_after"] >= 0).all() and (report["margin_after"] >= 0).all()
     assert {"left", "right"} <= set(report["support"])
+
+
+def test_planned_output_contacts_are_the_plan(corpus, planned) -> None:
+    balanced, report = planned
+    assert (balanced["contact_left"] == (report["support"] != "right")).all()
+    assert (balanced["contact_right"] == (report["support"] != "left")).all()
+    assert (balanced["contact_left"] | balanced["contact_right"]).all()  # never flight
