@@ -70,7 +70,7 @@ def run_flow(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     wait_s = settings.flows.lock_wait_s if settings is not None else 0.0
     configure_environment()
     os.environ.setdefault("OMP_NUM_THREADS", "2")
-    command = getattr(fn, "__name__", "flow").removeprefix("run_")
+    command = getattr(fn, "__name__", "flow").removeprefix("run_").removesuffix("_flow")
     note_progress(command, 0, 1)  # a stage without batches keeps nothing until it ends
     with output_lock(folders, command, wait_s), prefect_session():
         return fn(*args, **kwargs)
