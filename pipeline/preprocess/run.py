@@ -129,7 +129,8 @@ def continuous_angles(
     2. Where an angle is ill-conditioned (:func:`~pipeline.preprocess.mapping.mapping_conditioning`
        between ``continuity_low`` and ``continuity_high``), blend it towards its last
        well-conditioned value (:func:`~pipeline.preprocess.holds.blend_towards_held`);
-       below ``continuity_low`` it is held.
+       below ``continuity_low`` it is held. An angle that is never well-conditioned
+       in the recording is anchored at its best-conditioned frame.
     3. Move each circular column by the multiple of 2π that puts it nearest its joint
        range (:func:`~pipeline.preprocess.mapping.branch_into_limits`).
 
@@ -147,6 +148,11 @@ def continuous_angles(
     x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
     if conditioning is not None:
         w = conditioning_weight(conditioning, settings.continuity_low, settings.continuity_high)
+        # An angle never well-conditioned in the recording (a straight arm throughout)
+        # is anchored at its best-conditioned frame instead.
+        never = ~(w >= 1.0).any(axis=0)
+        best = np.argmax(np.nan_to_num(conditioning, nan=-1.0), axis=0)
+        w[best[never], np.flatnonzero(never)] = 1.0
         x = blend_towards_held(x, w)
     return branch_into_limits(x, _CIRCULAR)
 
@@ -267,6 +273,15 @@ def _contacts(rec: Recording, res: Resampled, settings: ContactsSettings) -> Foo
     return foot_contacts(positions, res.time_s, settings, floor)
 
 
+def _contact_quality(fc: FootContacts) -> dict[str, Any]:
+    return {
+        "floor_source": fc.floor.source,
+        "double_support_fraction": float((fc.left & fc.right).mean()),
+        "flight_fraction": float((~fc.left & ~fc.right).mean()),
+        "contact_reliable_fraction": float(fc.reliable.mean()),
+    }
+
+
 def preprocess_outputs(
     rec: Recording,
     settings: PreprocessSettings | None = None,
@@ -314,10 +329,7 @@ def preprocess_outputs(
         "n_clamped": int(np.sum(clamped != a32)),
         "mirrored_fraction": float(is_mirrored(res.positions, res.valid).mean()),
         "pelvis_up": pelvis_up,
-        "floor_source": fc.floor.source,
-        "double_support_fraction": float((fc.left & fc.right).mean()),
-        "flight_fraction": float((~fc.left & ~fc.right).mean()),
-        "contact_reliable_fraction": float(fc.reliable.mean()),
+        **_contact_quality(fc),
     }
     t = res.time_s - res.time_s[0]
     return PreprocessedRecording(
