@@ -18,6 +18,7 @@ from pipeline import layout
 from pipeline.config import Settings, write_effective_config
 from pipeline.errors import DataContractError
 from pipeline.metric_tables import merge_metric_tables
+from pipeline.recognition.evaluation import save_best_choice
 
 METRIC_TABLES = layout.METRIC_TABLE_FILES
 
@@ -34,18 +35,18 @@ def _load_tensors(processed_dir: str):
 @task(name="evaluate-methods")
 def evaluate_task(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> dict:
     """Repeated evaluation of every method; writes the metric files into ``out_dir``."""
-    from pipeline.recognition.evaluation import evaluate_methods
+    from pipeline.recognition.evaluation import evaluate_methods, recognition_inputs
 
-    ds = _load_tensors(processed_dir)
-    return evaluate_methods(ds, settings, out_dir, dataset, progress=say)
+    ds, populations = recognition_inputs(processed_dir, settings)
+    return evaluate_methods(ds, settings, out_dir, dataset, progress=say, populations=populations)
 
 
 @task(name="train-final-models")
 def final_models_task(processed_dir: str, settings: Settings, models_dir: str, dataset: str) -> dict:
     """Train the deployable models on one split and save them with sidecars."""
-    from pipeline.recognition.evaluation import train_final_models
+    from pipeline.recognition.evaluation import recognition_inputs, train_final_models
 
-    ds = _load_tensors(processed_dir)
+    ds, _ = recognition_inputs(processed_dir, settings)
     result = train_final_models(ds, settings, models_dir, dataset, progress=say)
     # keep the task result small: the predictions table is on disk (predictions_path)
     return {k: v for k, v in result.items() if k != "predictions"}
@@ -69,10 +70,11 @@ def train_flow(settings: Settings, dataset: str, processed_dir: str | None = Non
     out_dir.mkdir(parents=True, exist_ok=True)
     write_effective_config(settings, out_dir)
     models_dir = layout.models_dir(settings, dataset)
-    say(f"[train] {dataset}: evaluating cnn, hmm, mlp on splits {settings.training.splits} × seeds {settings.training.seeds}")
+    say(f"[train] {dataset}: evaluating {', '.join(settings.training.methods)} on splits {settings.training.splits} × seeds {settings.training.seeds}")
     evaluation = evaluate_task(processed, settings, str(out_dir), dataset)
     say(f"[train] {dataset}: training the final models → {models_dir}")
     final = final_models_task(processed, settings, str(models_dir), dataset)
+    save_best_choice(models_dir, evaluation["summary"], settings)
     result: dict[str, Any] = {"dataset": dataset, "evaluation": evaluation, "final": final}
     if settings.training.experiments:
         say(f"[train] {dataset}: experiments (kernel, pool, learning rate, optimiser)")

@@ -31,6 +31,7 @@ from pipeline.options import (
     HipYawPitchMode,
     InferredRule,
     LongRule,
+    Method,
     MLPFeatures,
     Optimizer,
     PadMode,
@@ -328,8 +329,22 @@ class TrainingSettings(_Section):
     device: Device = "auto"
     #: Seeds of the repeated evaluation (headline figures: mean ± 95 % CI over these).
     seeds: list[int] = Field(default_factory=lambda: [0, 1, 2, 3, 4], min_length=1)
-    #: Splits evaluated: "random" (stratified 60/20/20) and/or "subject" (no subject shared).
+    #: Protocols evaluated: "random" (stratified 60/20/20), "subject" (no subject shared),
+    #: "kfold", "loso", "fixed", "odd_even", "adults_to_children" (docs/RECOGNITION.md).
     splits: list[SplitKind] = Field(default_factory=lambda: ["subject", "random"], min_length=1)
+    #: Methods evaluated (and trained as final models); the peer baseline is "minirocket";
+    #: the own model "cnn_plus" is slow on 2 cores, so only ``--profile benchmark`` adds it.
+    methods: list[Method] = Field(
+        default_factory=lambda: ["cnn", "hmm", "mlp", "minirocket"], min_length=1
+    )
+    #: Feature sets evaluated (each needs the tensors' raw material; see tensors.feature_set).
+    feature_sets: list[str] = Field(default_factory=lambda: ["paper14"], min_length=1)
+    #: Subjects of the "fixed" protocol's training part (non-empty adds "fixed" to the splits).
+    train_subjects: list[str] = Field(default_factory=list)
+    #: Folds of the subject-grouped "kfold" protocol.
+    n_folds: int = Field(5, ge=2)
+    #: Share of the training subjects held out for validation in the subject protocols.
+    val_fraction: float = Field(0.15, gt=0, lt=1)
     #: Run the Fig. 10 / Table VI experiments in the training flow.
     experiments: bool = False
     experiment_epochs: int = Field(60, ge=1)
@@ -360,6 +375,52 @@ class MLPSettings(_Section):
     #: "stats" (per-channel statistics) or "flat" (the padded sequence).
     features: MLPFeatures = "stats"
     max_iter: int = Field(500, ge=1)
+
+
+class CNNPlusSettings(_Section):
+    """``cnn_plus``: the multi-scale CNN ensemble trained for small data (docs/RECOGNITION.md)."""
+
+    section_name: ClassVar[str] = "cnn_plus"
+
+    epochs: int = Field(80, ge=1)
+    batch_size: int = Field(32, ge=1)
+    #: Peak learning rate of the warm-up + cosine schedule (AdamW).
+    learning_rate: float = Field(3e-3, gt=0, lt=1)
+    #: Early stopping patience on the validation part, epochs (0 = off).
+    patience: int = Field(30, ge=0)
+    weight_decay: float = Field(1e-2, ge=0)
+    label_smoothing: float = Field(0.1, ge=0, lt=1)
+    dropout: float = Field(0.3, ge=0, lt=1)
+    #: Filters per branch of each inception block.
+    filters: int = Field(16, ge=1)
+    #: Kernel lengths of the parallel convolutions, frames (after downsampling).
+    kernels: list[PositiveInt] = Field(default_factory=lambda: [3, 7, 15], min_length=1)
+    depth: int = Field(3, ge=1)
+    #: Input time pooling factor (2: 30 Hz → 15 Hz).
+    downsample: int = Field(2, ge=1)
+    #: Networks in the seed ensemble.
+    n_models: int = Field(3, ge=1)
+    #: Gaussian noise on the standardised inputs (standard deviations).
+    jitter: float = Field(0.05, ge=0)
+    #: Left/right mirror with label twins.
+    mirror: bool = True
+    #: Rotation about the vertical, ± degrees (position channels).
+    rotation_deg: float = Field(15.0, ge=0)
+    #: Body scale factor range, ± fraction (position channels).
+    scale: float = Field(0.1, ge=0, lt=1)
+    #: Time warp: mean speed in [1/(1+w), 1+w].
+    time_warp: float = Field(0.2, ge=0, lt=1)
+    #: Crop: kept fraction of each sequence in [crop, 1].
+    crop: float = Field(0.85, gt=0, le=1)
+
+
+class MiniRocketSettings(_Section):
+    """``minirocket``: the peer baseline (aeon MiniRocket + ridge)."""
+
+    section_name: ClassVar[str] = "minirocket"
+
+    n_kernels: int = Field(10_000, ge=84)
+    max_dilations_per_kernel: int = Field(32, ge=1)
 
 
 class BalanceSettings(_Section):
@@ -551,6 +612,8 @@ class Settings(_Section):
     training: TrainingSettings = Field(default_factory=TrainingSettings)
     hmm: HMMSettings = Field(default_factory=HMMSettings)
     mlp: MLPSettings = Field(default_factory=MLPSettings)
+    cnn_plus: CNNPlusSettings = Field(default_factory=CNNPlusSettings)
+    minirocket: MiniRocketSettings = Field(default_factory=MiniRocketSettings)
     balance: BalanceSettings = Field(default_factory=BalanceSettings)
     library: LibrarySettings = Field(default_factory=LibrarySettings)
     retime: RetimeSettings = Field(default_factory=RetimeSettings)

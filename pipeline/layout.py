@@ -255,25 +255,30 @@ METRIC_COLUMNS: tuple[str, ...] = (
     "specificity_macro",
     "f1_macro",
 )
-#: ``runs.csv``: one row per (dataset, method, split, seed).
+#: ``runs.csv``: one row per (dataset, method, split, seed) (+ feature set and fold, appended
+#: last so readers of the older columns keep working; ``latency_ms``: batch-1 predict time).
 RUNS_COLUMNS: tuple[str, ...] = (
     "dataset", "method", "split", "seed", *METRIC_COLUMNS, "n_train", "n_val", "n_test", "fit_seconds",
+    "feature_set", "fold", "latency_ms",
 )  # fmt: skip
 #: The ``runs.csv`` columns a reader needs (older files lack the counts).
 RUNS_REQUIRED: tuple[str, ...] = RUNS_COLUMNS[: 4 + len(METRIC_COLUMNS)]
-#: ``summary.csv``: mean and 95 % CI over seeds, one row per metric.
+#: ``summary.csv``: mean and 95 % CI over the runs (seeds × folds), one row per metric.
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "dataset", "method", "split", "metric", "mean", "ci95_low", "ci95_high", "n_seeds",
+    "feature_set", "n_runs",
 )  # fmt: skip
 #: The ``summary.csv`` columns a reader needs (the first eight; later ones were appended).
 SUMMARY_REQUIRED: tuple[str, ...] = SUMMARY_COLUMNS[:8]
 #: ``per_class.csv``.
 PER_CLASS_COLUMNS: tuple[str, ...] = (
     "dataset", "method", "split", "seed", "class", "precision", "sensitivity", "specificity", "f1", "support",
+    "feature_set", "fold",
 )  # fmt: skip
 #: ``history.csv``: the CNN's per-epoch curves (Fig. 8).
 HISTORY_COLUMNS: tuple[str, ...] = (
     "dataset", "split", "seed", "epoch", "loss", "accuracy", "val_loss", "val_accuracy",
+    "method", "feature_set", "fold",
 )  # fmt: skip
 #: The ``history.csv`` columns a reader needs.
 HISTORY_REQUIRED: tuple[str, ...] = HISTORY_COLUMNS[:8]

@@ -41,8 +41,12 @@ DtwFeatureSet = Literal[("all", *FEATURE_SETS)]  # type: ignore[valid-type]
 Optimizer = Literal["adam", "adamax", "nadam", "rmsprop", "sgd"]
 #: Torch device choice.
 Device = Literal["auto", "cpu", "cuda"]
-#: Evaluation splits: stratified random 60/20/20, or no subject shared.
-SplitKind = Literal["random", "subject"]
+#: Evaluation protocols (``pipeline.recognition.protocols``): stratified random 60/20/20,
+#: ~60/20/20 % of the subjects, subject-grouped k-fold, leave one subject out, a fixed list
+#: of training subjects, odd/even subjects (UTKinect), adults → children (Kinder-Gator).
+SplitKind = Literal["random", "subject", "kfold", "loso", "fixed", "odd_even", "adults_to_children"]
+#: Recognition methods (``pipeline.recognition.methods.ESTIMATORS``).
+Method = Literal["cnn", "hmm", "mlp", "minirocket", "cnn_plus"]
 #: Fig. 10 / Table VI grid: a few values per factor, or the paper's ranges.
 ExperimentGrid = Literal["reduced", "full"]
 #: MLP inputs: per-channel statistics or the flattened padded sequence.

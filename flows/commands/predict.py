@@ -1,9 +1,11 @@
-"""``kinect-nao predict FILE``: recognise the motion of one raw recording with the saved CNN.
+"""``kinect-nao predict FILE``: recognise the motion of one raw recording with a saved model.
 
 Runs the same preprocessing as the flows (ingest validation → cubic spline → NAO
-mapping → Savitzky-Golay → the feature set → zero padding) on one file (canonical
-CSV, Kinder-Gator CSV, IRDS txt or UTKinect joints file) and prints the predicted
-motion and the class probabilities.
+mapping → Savitzky-Golay → the model's feature set → zero padding) on one file
+(canonical CSV, Kinder-Gator CSV, IRDS txt or UTKinect joints file) and prints the
+predicted motion and the class probabilities. The model is the dataset's best one
+(``models/<dataset>/best.json``, written by the train flow from the evaluation), the one
+named with ``--method``, or the folder given with ``--model``.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from flows.commands._common import SOURCES, settings_from
 from pipeline.errors import PipelineError
@@ -20,38 +23,53 @@ from pipeline.errors import PipelineError
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="one raw recording")
-    parser.add_argument("--model", default=None, help="saved model folder (default: models/<dataset>/cnn)")
-    parser.add_argument("--dataset", default="synthetic", help="dataset whose CNN to use (default: synthetic)")
+    parser.add_argument("--model", default=None, help="saved model folder (default: the dataset's best)")
+    parser.add_argument("--method", default=None, help="method whose saved model to use (default: the best one)")
+    parser.add_argument("--dataset", default="synthetic", help="dataset whose models to use (default: synthetic)")
     parser.add_argument("--source", choices=SOURCES, default=None, help="file format (default: detected)")
     parser.add_argument("--top", type=int, default=5, help="how many classes to list (default 5)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
 
 
-def sequence_tensor(frames, feature_names: list[str], length: int, pad_mode: str, long_rule: str):
-    """The (1, length, F) padded input of one recording, with the long-sequence rule applied."""
-    from pipeline.preprocess.tensors import pad_sequences, time_normalise
+def model_folder(models_dir: Path, dataset: str, method: str | None) -> Path:
+    """``models/<dataset>/<method>``: the named method, else ``best.json``'s, else ``cnn``."""
+    from pipeline.recognition.evaluation import BEST_MODEL_FILE
 
-    seq = frames[feature_names].to_numpy(dtype=np.float64)
-    note = ""
-    if seq.shape[0] > length:
-        if long_rule == "resample":
-            note = f"{seq.shape[0]} frames time-normalised to {length}"
-            seq = time_normalise(seq, length)
-        else:
-            length = seq.shape[0]
-            note = f"pad length extended to {length}"
-    X, lengths = pad_sequences([seq], length=length, mode=pad_mode)
-    return X, lengths, note
+    root = models_dir / dataset
+    if method is None and (root / BEST_MODEL_FILE).is_file():
+        method = json.loads((root / BEST_MODEL_FILE).read_text())["method"]
+    return root / (method or "cnn")
+
+
+def recording_tensor(rec, frames, settings, feature_set: str, pad_mode: str):
+    """The (1, length, F) input of one preprocessed recording in ``feature_set``, and a note."""
+    from pipeline.preprocess.features import needs_positions
+    from pipeline.preprocess.interpolate import resample_recording
+    from pipeline.preprocess.tensors import build_tensors, skeleton_columns
+
+    skeleton = None
+    if needs_positions(feature_set):
+        p = settings.preprocess
+        res, _ = resample_recording(rec, p.sample_rate_hz, p.inferred, p.max_gap_s)
+        xyz = np.where(res.valid[..., None], res.positions, np.nan).reshape(res.n_frames, -1)
+        skeleton = pd.DataFrame(xyz.astype(np.float32), columns=skeleton_columns())
+        skeleton.insert(0, "frame", np.arange(res.n_frames, dtype=np.int32))
+        skeleton.insert(0, "recording_id", rec.recording_id)
+    t = settings.tensors.model_copy(update={"feature_set": feature_set, "pad_mode": pad_mode})
+    rid = str(frames["recording_id"].iloc[0])
+    ds = build_tensors(frames, {rid: "?"}, {rid: "?"}, t, skeleton_df=skeleton)
+    note = f"{len(frames)} frames time-normalised to {ds.pad_length}" if ds.n_long else ""
+    return ds.X, ds.lengths, note
 
 
 def run(args: argparse.Namespace) -> int:
     from pipeline.ingest.sources import read_recording_file
-    from pipeline.joints import FEATURE_SETS
     from pipeline.preprocess.run import preprocess_recording
     from pipeline.recognition.base import load_classifier
 
     settings = settings_from(args)
-    model_dir = Path(args.model or Path(settings.paths.models_dir) / args.dataset / "cnn")
+    models_dir = Path(settings.paths.models_dir)
+    model_dir = Path(args.model) if args.model else model_folder(models_dir, args.dataset, args.method)
     if not model_dir.exists():
         raise PipelineError(f"no saved model at {model_dir}: run `kinect-nao run` (or `kinect-nao train`) first")
     path = Path(args.file)
@@ -60,9 +78,10 @@ def run(args: argparse.Namespace) -> int:
     rec = read_recording_file(path, args.source, settings.ingest)
     frames, quality = preprocess_recording(rec, settings.preprocess)
     model = load_classifier(model_dir)
-    features = list(getattr(model, "feature_names_", None) or FEATURE_SETS[settings.tensors.feature_set])
-    pad_mode = getattr(model, "pad_mode", None) or settings.tensors.pad_mode
-    X, lengths, note = sequence_tensor(frames, features, settings.tensors.pad_length, pad_mode, settings.tensors.long_rule)
+    extra = getattr(model, "metadata_", {}).get("extra", {})
+    feature_set = extra.get("feature_set", settings.tensors.feature_set)
+    pad_mode = extra.get("pad_mode") or getattr(model, "pad_mode", None) or settings.tensors.pad_mode
+    X, lengths, note = recording_tensor(rec, frames, settings, feature_set, pad_mode)
     proba = model.predict_proba(X, lengths)[0]
     classes = [str(c) for c in model.classes_]
     order = np.argsort(-proba)
@@ -72,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
         "probabilities": {classes[i]: float(proba[i]) for i in order},
         "n_frames": int(len(frames)),
         "model": str(model_dir),
+        "method": model.estimator_name,
+        "feature_set": feature_set,
         "note": note,
     }
     if args.json:

@@ -1,7 +1,10 @@
 """Zero-padded (N, L, F) tensors for the recognisers (paper: 120 × 14, zero padding).
 
-* Features: ``FEATURE_SETS[settings.feature_set]`` (``paper14``: L/R ShoulderPitch,
-  ShoulderRoll, ElbowYaw, ElbowRoll, HipRoll, HipPitch, KneePitch).
+* Features: the named feature set ``settings.feature_set`` (:mod:`pipeline.preprocess.features`;
+  ``paper14``: L/R ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll, HipRoll, HipPitch,
+  KneePitch). The file also keeps the raw material, all 24 NAO angles (``angles``) and,
+  where the skeleton is known, the resampled joint positions (``positions``), so
+  :func:`with_feature_set` derives any other feature set without a re-ingest.
 * Padding (``pad_mode``): ``"post"`` zeros after the data, ``"pre"`` before it,
   ``"centre"`` split (the extra zero, if odd, goes after).
 * Sequences longer than ``pad_length`` are never silently cut (``long_rule``):
@@ -21,13 +24,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from pipeline import layout
 from pipeline.atomic import write_json_atomic, write_with_atomic
 from pipeline.config import TensorSettings
 from pipeline.errors import DataContractError
-from pipeline.joints import FEATURE_SETS
+from pipeline.joints import KINECT_V2_JOINTS, NAO_JOINTS
+from pipeline.options import LongRule, PadMode, options_of
+from pipeline.preprocess.features import RawMaterial, feature_tensor, needs_positions
 
-PAD_MODES = ("post", "pre", "centre")
-LONG_RULES = ("resample", "extend")
+PAD_MODES = options_of(PadMode)
+LONG_RULES = options_of(LongRule)
 
 
 @dataclass
@@ -53,6 +59,12 @@ class TensorDataset:
     n_long : int
         Sequences longer than the configured pad length (resampled, or the reason
         the length was extended).
+    angles : ndarray, shape (N, pad_length, 24), float32, or None
+        Raw material: every NAO angle (``NAO_JOINTS`` order), padded like ``X``.
+    positions : ndarray, shape (N, pad_length, 25, 3), float32, or None
+        Raw material: resampled Kinect positions (metres, NaN = not valid), padded.
+    feature_set : str
+        Name of the feature set in ``X``.
     """
 
     X: np.ndarray
@@ -66,6 +78,9 @@ class TensorDataset:
     pad_mode: str
     long_rule: str
     n_long: int
+    angles: np.ndarray | None = None
+    positions: np.ndarray | None = None
+    feature_set: str = "paper14"
 
     def summary(self) -> dict:
         """JSON-ready description (the sidecar of :func:`save_tensors`)."""
@@ -83,6 +98,8 @@ class TensorDataset:
             "pad_mode": self.pad_mode,
             "long_rule": self.long_rule,
             "n_long": int(self.n_long),
+            "feature_set": self.feature_set,
+            "raw_material": [k for k in ("angles", "positions") if getattr(self, k) is not None],
             "n_sequences": int(self.X.shape[0]),
             "n_groups": int(np.unique(self.groups).size),
             "length_min": int(self.lengths.min()) if self.lengths.size else 0,
@@ -187,49 +204,13 @@ def labels_and_groups_from_ledger(ledger_df: pd.DataFrame) -> tuple[dict[str, st
     return labels, groups
 
 
-def build_tensors(
+def _labelled_ids(
     frames_df: pd.DataFrame,
     labels: Mapping[str, str],
     groups: Mapping[str, str],
-    settings: TensorSettings | None = None,
-    classes: Sequence[str] | None = None,
-) -> TensorDataset:
-    """Padded feature tensors of the labelled recordings in an angle table.
-
-    Parameters
-    ----------
-    frames_df : pandas.DataFrame
-        Angle frames (``recording_id``, ``frame`` and the feature columns), e.g.
-        :func:`~pipeline.preprocess.store.read_angles`.
-    labels : mapping
-        recording_id → class name; recordings absent here (or with "") are left out.
-    groups : mapping
-        recording_id → subject id (every labelled recording needs one).
-    settings : TensorSettings, optional
-        ``pad_length``, ``pad_mode``, ``long_rule``, ``feature_set``.
-    classes : sequence of str, optional
-        Class order (default: sorted labels).
-
-    Returns
-    -------
-    TensorDataset
-        Sequences ordered by recording_id.
-
-    Raises
-    ------
-    DataContractError
-        Missing feature columns, no labelled recording in the table, a labelled
-        recording without a group, or a label outside ``classes``.
-    """
-    s = settings or TensorSettings()
-    if s.pad_mode not in PAD_MODES or s.long_rule not in LONG_RULES:
-        raise ValueError(f"bad pad_mode {s.pad_mode!r} or long_rule {s.long_rule!r}")
-    features = list(FEATURE_SETS[s.feature_set])
-    missing = [c for c in ["recording_id", "frame", *features] if c not in frames_df.columns]
-    if missing:
-        raise DataContractError(
-            f"angle frames lack columns {missing} (feature set {s.feature_set!r})"
-        )
+    classes: Sequence[str] | None,
+) -> tuple[list[str], list[str]]:
+    """Sorted labelled recording ids present in the table, and the class order."""
     present = set(frames_df["recording_id"].astype(str).unique())
     ids = sorted(r for r, lab in labels.items() if lab and str(r) in present)
     if not ids:
@@ -240,12 +221,14 @@ def build_tensors(
             f"{len(no_group)} labelled recording(s) without a group, e.g. {no_group[0]!r}"
         )
     class_list = sorted({labels[r] for r in ids}) if classes is None else list(classes)
-    index = {c: i for i, c in enumerate(class_list)}
-    unknown = sorted({labels[r] for r in ids} - set(index))
+    unknown = sorted({labels[r] for r in ids} - set(class_list))
     if unknown:
         raise DataContractError(f"labels {unknown} are not in classes {class_list}")
+    return ids, class_list
 
-    seqs = _split_recordings(frames_df, features, ids)
+
+def _pad_long(seqs: list[np.ndarray], s: TensorSettings) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """Apply the long rule and pad: (X, lengths, pad length, n_long)."""
     raw_lengths = np.array([q.shape[0] for q in seqs])
     n_long = int((raw_lengths > s.pad_length).sum())
     length = s.pad_length
@@ -254,19 +237,117 @@ def build_tensors(
     else:
         seqs = [time_normalise(q, length) if q.shape[0] > length else q for q in seqs]
     x, lengths = pad_sequences(seqs, length, s.pad_mode)
-    return TensorDataset(
-        X=x,
+    return x, lengths, int(length), n_long
+
+
+def skeleton_columns() -> list[str]:
+    """``<Joint>_x, <Joint>_y, <Joint>_z`` of the 25 Kinect v2 joints (skeleton store, C1)."""
+    return [f"{j}_{a}" for j in KINECT_V2_JOINTS for a in ("x", "y", "z")]
+
+
+def build_tensors(
+    frames_df: pd.DataFrame,
+    labels: Mapping[str, str],
+    groups: Mapping[str, str],
+    settings: TensorSettings | None = None,
+    classes: Sequence[str] | None = None,
+    skeleton_df: pd.DataFrame | None = None,
+) -> TensorDataset:
+    """Padded feature tensors of the labelled recordings in an angle table.
+
+    Parameters
+    ----------
+    frames_df : pandas.DataFrame
+        Angle frames (``recording_id``, ``frame`` and the 24 NAO joints), e.g.
+        :func:`~pipeline.preprocess.store.read_angles`.
+    labels : mapping
+        recording_id → class name; recordings absent here (or with "") are left out.
+    groups : mapping
+        recording_id → subject id (every labelled recording needs one).
+    settings : TensorSettings, optional
+        ``pad_length``, ``pad_mode``, ``long_rule``, ``feature_set``.
+    classes : sequence of str, optional
+        Class order (default: sorted labels).
+    skeleton_df : pandas.DataFrame, optional
+        Resampled positions, one row per angle frame (``recording_id``, ``frame``,
+        :func:`skeleton_columns`; the skeleton store of contract C1). Kept as raw material.
+
+    Returns
+    -------
+    TensorDataset
+        Sequences ordered by recording_id.
+
+    Raises
+    ------
+    DataContractError
+        Missing angle columns, no labelled recording in the table, a labelled
+        recording without a group, a label outside ``classes``, or a feature set
+        needing positions without ``skeleton_df``.
+    """
+    s = settings or TensorSettings()
+    if s.pad_mode not in PAD_MODES or s.long_rule not in LONG_RULES:
+        raise ValueError(f"bad pad_mode {s.pad_mode!r} or long_rule {s.long_rule!r}")
+    missing = [c for c in ["recording_id", "frame", *NAO_JOINTS] if c not in frames_df.columns]
+    if missing:
+        raise DataContractError(f"angle frames lack columns {missing}")
+    ids, class_list = _labelled_ids(frames_df, labels, groups, classes)
+    angles, lengths, length, n_long = _pad_long(
+        _split_recordings(frames_df, list(NAO_JOINTS), ids), s
+    )
+    positions = None
+    if skeleton_df is not None:
+        pos, _, _, _ = _pad_long(_split_recordings(skeleton_df, skeleton_columns(), ids), s)
+        positions = pos.reshape(len(ids), length, len(KINECT_V2_JOINTS), 3)
+    index = {c: i for i, c in enumerate(class_list)}
+    ds = TensorDataset(
+        X=angles[:, :, :0],
         y=np.array([index[labels[r]] for r in ids], dtype=np.int64),
         lengths=lengths,
         groups=np.array([str(groups[r]) for r in ids]),
         recording_ids=np.array(ids),
         classes=class_list,
-        feature_names=features,
-        pad_length=int(length),
+        feature_names=[],
+        pad_length=length,
         pad_mode=s.pad_mode,
         long_rule=s.long_rule,
         n_long=n_long,
+        angles=angles,
+        positions=positions,
     )
+    return with_feature_set(ds, s.feature_set)
+
+
+def raw_material(ds: TensorDataset) -> RawMaterial:
+    """The :class:`~pipeline.preprocess.features.RawMaterial` of a tensor dataset."""
+    from pipeline.recognition.sequences import pad_offsets
+
+    if ds.angles is None:
+        raise DataContractError(
+            "these tensors keep no raw material (written before feature sets): re-run preprocess"
+        )
+    frames = ds.angles.shape[1]
+    start = pad_offsets(ds.lengths, frames, ds.pad_mode)
+    t = np.arange(frames)[None, :]
+    valid = (t >= start[:, None]) & (t < (start + ds.lengths)[:, None])
+    return RawMaterial(ds.angles, ds.positions, valid)
+
+
+def with_feature_set(ds: TensorDataset, feature_set: str) -> TensorDataset:
+    """A copy of ``ds`` whose ``X`` holds another feature set (from the raw material).
+
+    Raises
+    ------
+    ConfigError
+        Unknown feature set name.
+    DataContractError
+        No raw material, or positions needed and absent.
+    """
+    from dataclasses import replace
+
+    if ds.angles is None and feature_set == ds.feature_set:
+        return ds
+    x, names = feature_tensor(raw_material(ds), feature_set)
+    return replace(ds, X=x, feature_names=names, feature_set=feature_set)
 
 
 def sidecar_path(path_npz: str | Path) -> Path:
@@ -293,6 +374,11 @@ def save_tensors(ds: TensorDataset, path_npz: str | Path) -> Path:
                 lengths=ds.lengths.astype(np.int64),
                 groups=ds.groups.astype(str),
                 recording_ids=ds.recording_ids.astype(str),
+                **{
+                    k: getattr(ds, k).astype(np.float32)
+                    for k in ("angles", "positions")
+                    if getattr(ds, k) is not None
+                },
             )
 
     write_with_atomic(path, write, suffix=".npz")
@@ -315,6 +401,7 @@ def load_tensors(path: str | Path) -> TensorDataset:
     meta = json.loads(side.read_text(encoding="utf-8"))
     with np.load(path, allow_pickle=False) as z:
         arrays = {k: z[k] for k in ("X", "y", "lengths", "groups", "recording_ids")}
+        raw = {k: z[k] for k in ("angles", "positions") if k in z.files}
     if list(arrays["X"].shape) != meta["shape"]:
         raise DataContractError(
             f"{path}: X shape {arrays['X'].shape} differs from the sidecar {meta['shape']}"
@@ -327,4 +414,101 @@ def load_tensors(path: str | Path) -> TensorDataset:
         pad_mode=str(meta["pad_mode"]),
         long_rule=str(meta["long_rule"]),
         n_long=int(meta["n_long"]),
+        feature_set=str(meta.get("feature_set", "paper14")),
+        **raw,
     )
+
+
+#: The raw-material cache beside ``tensors.npz`` (angles + positions of the same recordings).
+RAW_TENSORS_FILE = layout.RAW_TENSORS_FILE
+
+
+def resampled_skeleton(
+    processed_dir: str | Path, recording_ids: Sequence[str], settings
+) -> pd.DataFrame:
+    """Resampled joint positions of recordings, in the skeleton store's layout (contract C1).
+
+    Reads ``<processed>/skeleton/`` when the preprocess stage wrote it; otherwise re-reads
+    the raw items (``items.json``) and resamples them exactly as
+    :func:`~pipeline.preprocess.run.preprocess_recording` does (same grid, so one row
+    per angle frame). This is the one place to swap when the store is everywhere.
+
+    Parameters
+    ----------
+    processed_dir : str or Path
+    recording_ids : sequence of str
+    settings : Settings
+        ``ingest`` and ``preprocess`` sections.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``recording_id``, ``frame``, then :func:`skeleton_columns` (float32, metres; NaN
+        where the joint was not valid).
+    """
+    from pipeline.ingest.sources import RawItem, load_item
+    from pipeline.preprocess.interpolate import resample_recording
+
+    processed = Path(processed_dir)
+    store_dir = layout.ProcessedLayout(processed).skeleton
+    if store_dir.is_dir():
+        from pipeline.preprocess import store
+
+        if hasattr(store, "read_skeleton"):
+            return store.read_skeleton(store_dir, recording_ids=list(recording_ids))
+    items_path = layout.ProcessedLayout(processed).items
+    if not items_path.is_file():
+        raise DataContractError(f"{items_path} not found: cannot recover the joint positions")
+    items = {d["item_id"]: RawItem(**d) for d in json.loads(items_path.read_text())}
+    p = settings.preprocess
+    frames = []
+    for rid in recording_ids:
+        rec = load_item(items[rid], settings.ingest)
+        res, _ = resample_recording(rec, p.sample_rate_hz, p.inferred, p.max_gap_s)
+        xyz = np.where(res.valid[..., None], res.positions, np.nan).reshape(res.n_frames, -1)
+        df = pd.DataFrame(xyz.astype(np.float32), columns=skeleton_columns())
+        df.insert(0, "frame", np.arange(res.n_frames, dtype=np.int32))
+        df.insert(0, "recording_id", rid)
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True)
+
+
+def load_feature_tensors(
+    processed_dir: str | Path, settings, feature_set: str | None = None
+) -> TensorDataset:
+    """``<processed>/tensors.npz`` with ``X`` holding ``feature_set`` (default ``tensors.feature_set``).
+
+    When the tensor file lacks the raw material the feature set needs, it is rebuilt
+    once from the angle store and the resampled skeleton (:func:`resampled_skeleton`)
+    and cached as ``<processed>/raw_tensors.npz``.
+
+    Raises
+    ------
+    DataContractError
+        No tensor file, or the raw material cannot be recovered.
+    """
+    from pipeline.ingest.ledger import read_ledger
+    from pipeline.preprocess.store import read_angles
+
+    processed = Path(processed_dir)
+    name = feature_set or settings.tensors.feature_set
+    ds = load_tensors(layout.ProcessedLayout(processed).tensors)
+    if ds.angles is None and ds.feature_set == name:
+        return ds
+    if ds.angles is not None and (ds.positions is not None or not needs_positions(name)):
+        return with_feature_set(ds, name)
+    cache = processed / RAW_TENSORS_FILE
+    if cache.is_file() and cache.stat().st_mtime >= layout.ProcessedLayout(processed).tensors.stat().st_mtime:
+        cached = load_tensors(cache)
+        if list(cached.recording_ids) == list(ds.recording_ids):
+            return with_feature_set(cached, name)
+    ledger = read_ledger(layout.ProcessedLayout(processed).ledger)
+    labels, groups = labels_and_groups_from_ledger(ledger)
+    ids = [str(r) for r in ds.recording_ids]
+    frames = read_angles(layout.ProcessedLayout(processed).angles, recording_ids=ids)
+    skeleton = resampled_skeleton(processed, ids, settings)
+    full = build_tensors(
+        frames, {r: labels[r] for r in ids}, groups, settings.tensors, ds.classes, skeleton
+    )
+    save_tensors(full, cache)
+    return with_feature_set(full, name)

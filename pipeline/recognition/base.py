@@ -22,8 +22,6 @@ refused at load time).
 from __future__ import annotations
 
 import hashlib
-import importlib
-import inspect
 import json
 from datetime import UTC, datetime
 from importlib import metadata
@@ -31,20 +29,18 @@ from pathlib import Path
 from typing import Any, ClassVar, Self
 
 import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.exceptions import NotFittedError
+from sklearn.utils.validation import check_is_fitted
 
 from pipeline import layout
 from pipeline.errors import DataContractError, PipelineError
+from pipeline.recognition.methods import ESTIMATORS
 
 SIDECAR_NAME = layout.MODEL_SIDECAR_FILE
 SIDECAR_FORMAT = "kinect-nao-model"
 SIDECAR_VERSION = 1
 
-#: estimator name → "module:Class" of every loadable classifier (load never imports other code).
-ESTIMATOR_CLASSES: dict[str, str] = {
-    "cnn": "pipeline.recognition.cnn:CNNClassifier",
-    "hmm": "pipeline.recognition.hmm:HMMClassifier",
-    "mlp": "pipeline.recognition.mlp:MLPMotionClassifier",
-}
 
 
 def training_data_hash(X: Any, y: Any, lengths: Any = None) -> str:
@@ -151,18 +147,21 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
         raise DataContractError(f"{sidecar}: unreadable model sidecar: {exc}") from None
     if not isinstance(meta, dict) or meta.get("format") != SIDECAR_FORMAT:
         raise DataContractError(f"{sidecar}: not a {SIDECAR_FORMAT} sidecar")
-    if meta.get("estimator") not in ESTIMATOR_CLASSES:
+    if meta.get("estimator") not in ESTIMATORS:
         raise DataContractError(f"{sidecar}: unknown estimator {meta.get('estimator')!r}")
     return meta
 
 
 def _estimator_class(name: str) -> type[MotionClassifier]:
-    module_name, cls_name = ESTIMATOR_CLASSES[name].split(":")
-    return getattr(importlib.import_module(module_name), cls_name)
+    return ESTIMATORS[name].estimator_class()
 
 
-class MotionClassifier:
-    """Base class: label encoding, parameters, predict and save/load.
+class MotionClassifier(ClassifierMixin, BaseEstimator):
+    """Base class: label encoding, predict and save/load.
+
+    A scikit-learn estimator: ``get_params``/``set_params``/``repr`` come from
+    ``BaseEstimator`` (parameters are the ``__init__`` arguments, stored as given), so
+    ``sklearn.base.clone`` and ``check_is_fitted`` work.
 
     Subclasses set ``estimator_name`` and ``model_file`` and implement
     ``_fit_encoded``, ``_predict_proba_encoded``, ``_write_model``, ``_read_model``
@@ -174,24 +173,9 @@ class MotionClassifier:
     #: Constructor parameters not written to the sidecar (callables such as loggers).
     _runtime_params: ClassVar[tuple[str, ...]] = ()
 
-    # -- scikit-learn style parameters ---------------------------------------------
     @classmethod
     def _param_names(cls) -> list[str]:
-        sig = inspect.signature(cls.__init__)
-        return [p for p in sig.parameters if p != "self"]
-
-    def get_params(self, deep: bool = False) -> dict[str, Any]:
-        """Constructor parameters (scikit-learn convention)."""
-        return {name: getattr(self, name) for name in self._param_names()}
-
-    def set_params(self, **params: Any) -> Self:
-        """Set constructor parameters (scikit-learn convention)."""
-        valid = set(self._param_names())
-        for key, value in params.items():
-            if key not in valid:
-                raise ValueError(f"unknown parameter {key!r} for {type(self).__name__}")
-            setattr(self, key, value)
-        return self
+        return list(cls._get_param_names())
 
     def config(self) -> dict[str, Any]:
         """JSON-able constructor parameters (what the sidecar records as ``config``)."""
@@ -201,10 +185,6 @@ class MotionClassifier:
                 continue
             out[key] = list(value) if isinstance(value, tuple) else value
         return out
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.config().items())
-        return f"{type(self).__name__}({args})"
 
     # -- labels --------------------------------------------------------------------
     def _encode(self, y: Any, name: str = "y") -> np.ndarray:
@@ -218,8 +198,10 @@ class MotionClassifier:
         return np.where(known, idx, -1).astype(np.int64)
 
     def _check_fitted(self) -> None:
-        if not hasattr(self, "classes_"):
-            raise DataContractError(f"{type(self).__name__} is not fitted yet; call fit first")
+        try:
+            check_is_fitted(self, "classes_")
+        except NotFittedError:
+            raise DataContractError(f"{type(self).__name__} is not fitted yet; call fit first") from None
 
     # -- the estimator interface ------------------------------------------------------
     def fit(
@@ -296,9 +278,10 @@ class MotionClassifier:
         proba = self.predict_proba(X, lengths)
         return self.classes_[np.argmax(proba, axis=1)]
 
-    def score(self, X: Any, y: Any, lengths: Any = None) -> float:
-        """Accuracy on ``(X, y)``."""
-        return float(np.mean(self.predict(X, lengths) == np.asarray(y)))
+    def score(self, X: Any, y: Any, lengths: Any = None, sample_weight: Any = None) -> float:
+        """(Weighted) accuracy on ``(X, y)``."""
+        hit = self.predict(X, lengths) == np.asarray(y)
+        return float(np.average(hit, weights=sample_weight))
 
     # -- persistence ------------------------------------------------------------------
     def save(

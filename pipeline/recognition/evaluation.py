@@ -1,25 +1,17 @@
-"""Evaluate CNN, HMM and MLP on identical splits; train and save the final models.
+"""Evaluate every method on identical splits; train and save the final models; predict.
 
-Protocol (docs/RECOGNITION.md): for every split kind in ``training.splits`` and
-every seed in ``training.seeds`` one split is drawn (the seed also seeds the
-models) and every method gets exactly those indices. The CNN uses the
-validation part for its best-epoch checkpoint and early stopping; the HMM and
-MLP fit on the training part only (the validation part is unused by them, so
-all three are scored on the same unseen test part).
-
-Files written to ``out_dir`` (docs/CONTRACTS.md; every row carries ``dataset``):
-``runs.csv``, ``summary.csv``, ``per_class.csv``, ``confusion.json``, ``history.csv``.
-``confusion.json`` is keyed by dataset name (so per-dataset files merge with
-``dict.update``): ``{<dataset>: {dataset, classes, rows: "true class", columns:
-"predicted class", runs: [{method, split, seed, matrix}], totals: [{method, split,
-matrix}]}}``, ``matrix[i][j]`` = items of class ``classes[i]`` predicted as ``classes[j]``,
-totals summed over seeds.
+The grid itself (contract C4: ``evaluation_jobs``, ``run_fit_job``, ``collect_results``,
+``write_metric_files``) lives in :mod:`pipeline.recognition.grid` and is re-exported
+here; :func:`evaluate_methods` runs it in-process. Protocol (docs/RECOGNITION.md): every
+protocol in ``training.splits`` (plus ``fixed`` when ``training.train_subjects`` is
+set) × seed × fold is one split, and every method × feature set gets exactly those
+indices. Methods that use a validation part (the CNNs) train on the training part; the
+others on training + validation; all are scored on the same test part.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,94 +19,40 @@ import numpy as np
 import pandas as pd
 
 from pipeline import layout
-from pipeline.atomic import write_json_atomic, write_with_atomic
+from pipeline.atomic import write_with_atomic
 from pipeline.config import Settings
 from pipeline.errors import DataContractError
 from pipeline.recognition.base import MotionClassifier, load_classifier
-from pipeline.recognition.dataset import RecognitionData, as_recognition_data
-from pipeline.recognition.metrics import METRIC_NAMES, classification_metrics, mean_ci95
-from pipeline.recognition.registry import METHODS, make_classifier
-from pipeline.recognition.splits import Split, make_split
+from pipeline.recognition.dataset import RecognitionData
+from pipeline.recognition.grid import (
+    FitJob,
+    Progress,
+    collect_results,
+    evaluation_jobs,
+    evaluation_plan,
+    feature_data,
+    fit_on_split,
+    predict_indices,
+    proba_in_dataset_order,
+    run_fit_job,
+    summarise_runs,
+    write_csv_atomic,
+    write_metric_files,
+)
+from pipeline.recognition.methods import METHODS
+from pipeline.recognition.metrics import METRIC_NAMES, classification_metrics
+from pipeline.recognition.splits import make_split
 
-#: The metric-table schemas live in the artefact catalogue (the report reads them too).
+__all__ = [
+    "FitJob", "collect_results", "evaluate_methods", "evaluation_jobs", "evaluation_plan",
+    "fit_on_split", "predict_dataset", "predict_indices", "proba_in_dataset_order",
+    "run_fit_job", "summarise_runs", "train_final_models", "write_csv_atomic", "write_metric_files",
+]  # fmt: skip
+
 RUNS_COLUMNS = layout.RUNS_COLUMNS
 SUMMARY_COLUMNS = layout.SUMMARY_COLUMNS
 PER_CLASS_COLUMNS = layout.PER_CLASS_COLUMNS
 HISTORY_COLUMNS = layout.HISTORY_COLUMNS
-
-Progress = Callable[[str], None]
-
-
-def write_csv_atomic(path: str | Path, rows: list[dict[str, Any]], columns: Sequence[str]) -> Path:
-    """Write ``rows`` as CSV with exactly ``columns`` (header even when empty), atomically."""
-    df = pd.DataFrame(rows, columns=list(columns))
-    return write_with_atomic(path, lambda p: df.to_csv(p, index=False), suffix=".csv")
-
-
-def _class_indices(labels: np.ndarray, classes: list[str]) -> np.ndarray:
-    index = {c: i for i, c in enumerate(classes)}
-    return np.array([index[str(v)] for v in labels], dtype=np.int64)
-
-
-def proba_in_dataset_order(
-    model: MotionClassifier, proba: np.ndarray, classes: list[str]
-) -> np.ndarray:
-    """Reorder ``proba`` columns from ``model.classes_`` to ``classes`` (0 for classes it lacks).
-
-    Parameters
-    ----------
-    proba : ndarray, shape (n, len(model.classes_))
-
-    Returns
-    -------
-    ndarray, shape (n, len(classes))
-    """
-    out = np.zeros((len(proba), len(classes)))
-    out[:, _class_indices(model.classes_, classes)] = proba
-    return out
-
-
-def fit_on_split(
-    method: str,
-    data: RecognitionData,
-    split: Split,
-    settings: Settings,
-    seed: int,
-    progress: Progress | None = None,
-    **overrides: Any,
-) -> tuple[MotionClassifier, float]:
-    """Fit one method on a split's training part (CNN: with its validation part).
-
-    Returns
-    -------
-    (model, fit_seconds)
-    """
-    if method in ("hmm", "mlp"):
-        overrides.setdefault("pad_mode", data.pad_mode)
-    model = make_classifier(method, settings, seed, progress=progress, **overrides)
-    labels = data.labels
-    tr, va = split.train, split.val
-    has_val = len(va) > 0
-    t0 = time.perf_counter()
-    model.fit(
-        data.X[tr],
-        labels[tr],
-        data.lengths[tr],
-        X_val=data.X[va] if has_val else None,
-        y_val=labels[va] if has_val else None,
-        lengths_val=data.lengths[va] if has_val else None,
-        feature_names=data.feature_names,
-    )
-    return model, time.perf_counter() - t0
-
-
-def predict_indices(
-    model: MotionClassifier, data: RecognitionData, idx: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Predicted class indices (into ``data.classes``) and probabilities (dataset order)."""
-    proba = model.predict_proba(data.X[idx], data.lengths[idx])
-    full = proba_in_dataset_order(model, proba, data.classes)
-    return np.argmax(full, axis=1), full
 
 
 def evaluate_methods(
@@ -122,147 +60,60 @@ def evaluate_methods(
     settings: Settings,
     out_dir: str | Path,
     dataset_name: str,
-    methods: Sequence[str] = METHODS,
+    methods: Sequence[str] | None = None,
     progress: Progress | None = print,
+    feature_sets: Sequence[str] | None = None,
+    populations: Mapping[str, str] | None = None,
 ) -> dict[str, Any]:
-    """Run every method over ``training.splits`` × ``training.seeds`` and write the metric files.
+    """Run the whole grid in this process and write the metric files into ``out_dir``.
 
     Parameters
     ----------
     ds : TensorDataset-like
-        ``X`` (n, 120, 14) float32, ``y``, ``lengths``, ``groups``, ``classes`` (see
-        :func:`~pipeline.recognition.dataset.as_recognition_data`).
     settings : Settings
     out_dir : str or Path
-        Where ``runs.csv``, ``summary.csv``, ``per_class.csv``, ``confusion.json`` and
-        ``history.csv`` go.
     dataset_name : str
         The ``dataset`` column of every row.
-    methods : sequence of {"cnn", "hmm", "mlp"}
+    methods, feature_sets, populations :
+        See :func:`~pipeline.recognition.grid.evaluation_plan`.
     progress : callable(str), optional
-        One line per run plus the CNN's throttled epoch lines.
+        One line per run plus the networks' throttled epoch lines.
 
     Returns
     -------
     dict
-        ``files`` (name → path), ``summary`` (list of row dicts), ``seeds``,
-        ``splits`` (kinds evaluated), ``skipped`` (split kinds that could not be
-        drawn, with the reason).
+        ``files`` (name → path), ``summary`` (row dicts), ``seeds``, ``splits`` (the
+        protocols evaluated), ``skipped`` (protocols not drawn, with the reason).
     """
-    data = as_recognition_data(ds, settings.tensors.pad_mode)
     say = progress or (lambda _line: None)
-    out_dir = Path(out_dir)
-    runs, per_class, confusion_runs, history = [], [], [], []
-    skipped: list[dict[str, str]] = []
-    evaluated: list[str] = []
-    for kind in settings.training.splits:
-        try:
-            splits = [
-                make_split(kind, data.y, data.groups, seed) for seed in settings.training.seeds
-            ]
-        except DataContractError as exc:
-            say(f"[{kind}] split skipped: {exc}")
-            skipped.append({"split": kind, "reason": str(exc)})
-            continue
-        evaluated.append(kind)
-        for split in splits:
-            if len(split.test) == 0:
-                raise DataContractError(
-                    f"{kind} split with seed {split.seed} has an empty test part"
-                )
-            seed = split.seed
-            for method in methods:
-                tag = f"[{dataset_name} {kind} seed {seed} {method}]"
-                epoch_log = (
-                    (lambda line, tag=tag: say(f"{tag} {line}")) if method == "cnn" else None
-                )
-                model, seconds = fit_on_split(method, data, split, settings, seed, epoch_log)
-                pred, _ = predict_indices(model, data, split.test)
-                m = classification_metrics(data.y[split.test], pred, len(data.classes))
-                runs.append(
-                    {
-                        "dataset": dataset_name, "method": method, "split": kind, "seed": seed,
-                        **{k: m[k] for k in METRIC_NAMES},
-                        "n_train": len(split.train), "n_val": len(split.val), "n_test": len(split.test),
-                        "fit_seconds": round(seconds, 3),
-                    }
-                )  # fmt: skip
-                for c, name in enumerate(data.classes):
-                    per_class.append(
-                        {
-                            "dataset": dataset_name, "method": method, "split": kind, "seed": seed,
-                            "class": name, **{k: m["per_class"][k][c] for k in ("precision", "sensitivity", "specificity", "f1", "support")},
-                        }
-                    )  # fmt: skip
-                confusion_runs.append(
-                    {
-                        "method": method,
-                        "split": kind,
-                        "seed": seed,
-                        "matrix": m["confusion"].tolist(),
-                    }
-                )
-                if method == "cnn":
-                    for rec in model.history_:
-                        history.append(
-                            {"dataset": dataset_name, "split": kind, "seed": seed, **{k: rec[k] for k in HISTORY_COLUMNS[3:]}}
-                        )  # fmt: skip
-                say(
-                    f"{tag} test accuracy {m['accuracy']:.3f} f1_macro {m['f1_macro']:.3f} "
-                    f"(fit {seconds:.1f} s)"
-                )
-    summary = summarise_runs(runs)
-    totals = {}
-    for r in confusion_runs:
-        key = (r["method"], r["split"])
-        totals[key] = totals.get(key, 0) + np.asarray(r["matrix"])
-    files = {
-        "runs": write_csv_atomic(out_dir / layout.RUNS_FILE, runs, RUNS_COLUMNS),
-        "summary": write_csv_atomic(out_dir / layout.SUMMARY_FILE, summary, SUMMARY_COLUMNS),
-        "per_class": write_csv_atomic(out_dir / layout.PER_CLASS_FILE, per_class, PER_CLASS_COLUMNS),
-        "history": write_csv_atomic(out_dir / layout.HISTORY_FILE, history, HISTORY_COLUMNS),
-        "confusion": write_json_atomic(
-            out_dir / layout.CONFUSION_FILE,
-            {
-                dataset_name: {
-                    "dataset": dataset_name,
-                    "classes": data.classes,
-                    "rows": "true class",
-                    "columns": "predicted class",
-                    "runs": confusion_runs,
-                    "totals": [
-                        {"method": m, "split": s, "matrix": mat.tolist()}
-                        for (m, s), mat in totals.items()
-                    ],
-                }
-            },
-        ),
-    }
+    jobs, skipped = evaluation_plan(
+        ds, settings, dataset_name, methods, feature_sets, populations, progress
+    )
+    for sk in skipped:
+        say(f"[{sk['split']}] split skipped: {sk['reason']}")
+    rows = [row for job in jobs for row in run_fit_job(job)]
+    classes = jobs[0].data.classes if jobs else [str(c) for c in getattr(ds, "classes", [])]
+    files = write_metric_files(rows, out_dir, dataset_name, classes)
     return {
-        "files": {k: str(v) for k, v in files.items()},
-        "summary": summary,
+        "files": files,
+        "summary": summarise_runs(collect_results(rows).to_dict("records")),
         "seeds": list(settings.training.seeds),
-        "splits": evaluated,
+        "splits": list(dict.fromkeys(j.split.kind for j in jobs)),
         "skipped": skipped,
     }
 
 
-def summarise_runs(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """``summary.csv`` rows: mean and 95 % CI over seeds of each metric per method and split."""
-    if not runs:
-        return []
-    df = pd.DataFrame(runs)
-    rows = []
-    for (dataset, method, split), g in df.groupby(["dataset", "method", "split"], sort=False):
-        for metric in METRIC_NAMES:
-            mean, low, high = mean_ci95(g[metric].to_numpy())
-            rows.append(
-                {
-                    "dataset": dataset, "method": method, "split": split, "metric": metric,
-                    "mean": mean, "ci95_low": low, "ci95_high": high, "n_seeds": int(g["seed"].nunique()),
-                }
-            )  # fmt: skip
-    return rows
+def _prediction_frame(
+    dataset: str, method: str, data: RecognitionData, part: np.ndarray, pred: np.ndarray, proba: np.ndarray
+) -> pd.DataFrame:
+    """``predictions.csv`` rows of one method: one per recording."""
+    names = np.asarray(data.classes, dtype=object)
+    df = pd.DataFrame({"dataset": dataset, "method": method, "recording_id": data.recording_ids,
+                       "part": part, "true": names[data.y], "pred": names[pred],
+                       "confidence": proba.max(axis=1)})  # fmt: skip
+    for c, name in enumerate(data.classes):
+        df[f"proba_{name}"] = proba[:, c]
+    return df
 
 
 def train_final_models(
@@ -270,93 +121,81 @@ def train_final_models(
     settings: Settings,
     models_dir: str | Path,
     dataset_name: str,
-    methods: Sequence[str] = METHODS,
+    methods: Sequence[str] | None = None,
     split_kind: str = "random",
     progress: Progress | None = print,
+    feature_set: str | None = None,
 ) -> dict[str, Any]:
     """Train each method on one split (seed ``settings.seed``), save it, predict every recording.
 
-    Each model goes to ``models_dir/<method>/`` (``model.*`` + ``model.json`` with the
-    test metrics, the dataset, the split and the seed). ``models_dir/predictions.csv``
-    holds one row per (method, recording).
+    Each model goes to ``models_dir/<method>/`` (``model.*`` + ``model.json`` recording
+    the test metrics, dataset, split, seed and feature set). ``models_dir/predictions.csv``
+    holds one row per (method, recording): ``dataset, method, recording_id, part, true,
+    pred, confidence, proba_<class>...`` (``part``: train / val / test).
 
     Parameters
     ----------
-    ds : TensorDataset-like
-    settings : Settings
-    models_dir : str or Path
-    dataset_name : str
-    methods : sequence of str
+    methods : sequence of str, optional
+        Default ``training.methods`` (all methods when unset).
     split_kind : {"random", "subject"}
         The paper trains its deployed model on the random 60 / 20 / 20 split.
-    progress : callable(str), optional
+    feature_set : str, optional
+        Default ``tensors.feature_set``.
 
     Returns
     -------
     dict
-        ``models`` (method → model folder), ``predictions`` (DataFrame with columns
-        ``dataset, method, recording_id, part, true, pred, confidence,
-        proba_<class>...``; ``part`` is train / val / test), ``predictions_path``,
-        ``test_metrics`` (method → figures), ``split`` (kind, seed, sizes).
+        ``models`` (method → folder), ``predictions`` (DataFrame), ``predictions_path``,
+        ``test_metrics`` (method → figures), ``split`` (kind, seed, sizes), ``feature_set``.
     """
-    data = as_recognition_data(ds, settings.tensors.pad_mode)
-    say = progress or (lambda _line: None)
-    models_dir = Path(models_dir)
-    seed = settings.seed
+    fs = feature_set or settings.tensors.feature_set
+    data = feature_data(ds, fs, settings.tensors.pad_mode)
+    say, models_dir, seed = progress or (lambda _line: None), Path(models_dir), settings.seed
     split = make_split(split_kind, data.y, data.groups, seed)
-    part = split.part_of(len(data))
+    part, test = split.part_of(len(data)), split.part_of(len(data)) == "test"
     frames, model_dirs, test_metrics = [], {}, {}
-    all_idx = np.arange(len(data))
-    for method in methods:
-        tag = f"[final {dataset_name} {split_kind} seed {seed} {method}]"
-        epoch_log = (lambda line, tag=tag: say(f"{tag} {line}")) if method == "cnn" else None
-        model, seconds = fit_on_split(method, data, split, settings, seed, epoch_log)
-        pred, proba = predict_indices(model, data, all_idx)
-        test_mask = part == "test"
-        m = classification_metrics(data.y[test_mask], pred[test_mask], len(data.classes))
-        test_metrics[method] = {k: m[k] for k in METRIC_NAMES} | {"n_test": int(test_mask.sum())}
+    for method in list(methods or getattr(settings.training, "methods", None) or METHODS):
+        tag = f"[final {dataset_name} {split_kind} seed {seed} {method} {fs}]"
+        model, seconds = fit_on_split(method, data, split, settings, seed, None)
+        pred, proba = predict_indices(model, data, np.arange(len(data)))
+        m = classification_metrics(data.y[test], pred[test], len(data.classes))
+        test_metrics[method] = {k: m[k] for k in METRIC_NAMES} | {"n_test": int(test.sum())}
+        extra = {"dataset": dataset_name, "split": split_kind, "split_seed": seed, "pad_mode": data.pad_mode,
+                 "feature_set": fs, "test_recording_ids": data.recording_ids[split.test].tolist()}  # fmt: skip
         out = models_dir / method
-        model.save(
-            out,
-            metrics={"test": test_metrics[method], "fit_seconds": round(seconds, 3)},
-            extra={
-                "dataset": dataset_name,
-                "split": split_kind,
-                "split_seed": seed,
-                "pad_mode": data.pad_mode,
-                "test_recording_ids": data.recording_ids[split.test].tolist(),
-            },
-        )
+        model.save(out, metrics={"test": test_metrics[method], "fit_seconds": round(seconds, 3)}, extra=extra)
         model_dirs[method] = str(out)
-        df = pd.DataFrame(
-            {
-                "dataset": dataset_name,
-                "method": method,
-                "recording_id": data.recording_ids,
-                "part": part,
-                "true": np.asarray(data.classes, dtype=object)[data.y],
-                "pred": np.asarray(data.classes, dtype=object)[pred],
-                "confidence": proba.max(axis=1),
-            }
-        )
-        for c, name in enumerate(data.classes):
-            df[f"proba_{name}"] = proba[:, c]
-        frames.append(df)
+        frames.append(_prediction_frame(dataset_name, method, data, part, pred, proba))
         say(f"{tag} saved to {out}; test accuracy {m['accuracy']:.3f}")
     predictions = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     pred_path = write_with_atomic(
         layout.predictions(models_dir), lambda p: predictions.to_csv(p, index=False), suffix=".csv"
     )
-    return {
-        "models": model_dirs,
-        "predictions": predictions,
-        "predictions_path": str(pred_path),
-        "test_metrics": test_metrics,
-        "split": {
-            "kind": split_kind, "seed": seed,
-            "n_train": len(split.train), "n_val": len(split.val), "n_test": len(split.test),
-        },
-    }  # fmt: skip
+    sizes = {"kind": split_kind, "seed": seed, "n_train": len(split.train), "n_val": len(split.val),
+             "n_test": len(split.test)}  # fmt: skip
+    return {"models": model_dirs, "predictions": predictions, "predictions_path": str(pred_path),
+            "test_metrics": test_metrics, "split": sizes, "feature_set": fs}  # fmt: skip
+
+
+#: ``models/<dataset>/best.json``: the method ``kinect-nao predict`` uses by default.
+BEST_MODEL_FILE = "best.json"
+
+
+def best_method(summary: Sequence[Mapping[str, Any]], methods: Sequence[str], feature_set: str) -> str | None:
+    """The method of ``methods`` with the highest mean test accuracy on ``feature_set``.
+
+    Averages ``summary.csv`` accuracy rows over the protocols evaluated (ties: table order).
+    """
+    df = pd.DataFrame(list(summary))
+    if df.empty:
+        return None
+    if "feature_set" not in df:
+        df["feature_set"] = feature_set
+    sel = df[(df["metric"] == "accuracy") & (df["feature_set"] == feature_set) & df["method"].isin(methods)]
+    if sel.empty:
+        return None
+    means = sel.groupby("method", sort=False)["mean"].mean()
+    return str(max(methods, key=lambda m: means.get(m, -np.inf)))
 
 
 def predict_dataset(model: MotionClassifier | str | Path, ds: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -396,3 +235,45 @@ def predict_dataset(model: MotionClassifier | str | Path, ds: Any) -> tuple[np.n
         )
     proba = clf.predict_proba(X, lengths)
     return clf.classes_[np.argmax(proba, axis=1)].astype(str), proba
+
+
+def recognition_inputs(processed_dir: str | Path, settings: Settings) -> tuple[Any, dict[str, str]]:
+    """A processed dataset's tensors (with the raw material its feature sets need) and age groups.
+
+    Returns
+    -------
+    ds : TensorDataset
+        ``X`` in ``tensors.feature_set``; positions loaded only when a feature set needs them.
+    populations : dict
+        recording_id → ``"adult"`` / ``"child"`` where the ledger tells (else empty).
+    """
+    from pipeline.ingest.ledger import read_ledger
+    from pipeline.preprocess.features import needs_positions
+    from pipeline.preprocess.tensors import load_feature_tensors
+    from pipeline.recognition.protocols import age_groups_from_ledger
+
+    sets = [settings.tensors.feature_set, *settings.training.feature_sets]
+    pos = next((f for f in sets if needs_positions(f)), None)
+    ds = load_feature_tensors(processed_dir, settings, pos or settings.tensors.feature_set)
+    ledger_path = layout.ProcessedLayout(Path(processed_dir)).ledger
+    pops = age_groups_from_ledger(read_ledger(ledger_path)) if ledger_path.is_file() else {}
+    return ds, pops
+
+
+def save_best_choice(
+    models_dir: str | Path, summary: Sequence[Mapping[str, Any]], settings: Settings
+) -> Path | None:
+    """Write ``models_dir/best.json`` naming the best evaluated method (``kinect-nao predict``'s default).
+
+    The best method is the one of ``training.methods`` with the highest mean accuracy on
+    ``tensors.feature_set`` (:func:`best_method`); nothing is written without a summary.
+    """
+    from pipeline.atomic import write_json_atomic
+
+    fs = settings.tensors.feature_set
+    method = best_method(summary, list(settings.training.methods), fs)
+    if method is None:
+        return None
+    info = {"method": method, "feature_set": fs,
+            "rule": "highest mean test accuracy over the evaluated protocols"}  # fmt: skip
+    return write_json_atomic(Path(models_dir) / BEST_MODEL_FILE, info)

@@ -1,7 +1,7 @@
 """Classification figures of the paper's Fig. 9, and their confidence intervals.
 
 From the confusion matrix ``cm`` (rows: true class, columns: predicted class),
-per class ``c``: TP = cm[c, c], FP = column sum − TP, FN = row sum − TP,
+per class ``c`` (scikit-learn's metrics; specificity from the matrix): TP = cm[c, c], FP = column sum − TP, FN = row sum − TP,
 TN = total − TP − FP − FN, and
 
 * precision   = TP / (TP + FP)
@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from scipy import stats
+from sklearn import metrics as skm
 
 from pipeline.layout import METRIC_COLUMNS
 
@@ -29,7 +30,7 @@ METRIC_NAMES: tuple[str, ...] = METRIC_COLUMNS
 
 
 def confusion_matrix(y_true: Any, y_pred: Any, n_classes: int) -> np.ndarray:
-    """Counts of (true, predicted) class pairs.
+    """Counts of (true, predicted) class pairs (``sklearn.metrics.confusion_matrix``).
 
     Parameters
     ----------
@@ -46,17 +47,17 @@ def confusion_matrix(y_true: Any, y_pred: Any, n_classes: int) -> np.ndarray:
     y_pred = np.asarray(y_pred, dtype=np.int64)
     if y_true.shape != y_pred.shape:
         raise ValueError(f"y_true {y_true.shape} and y_pred {y_pred.shape} differ in shape")
-    cm = np.zeros((n_classes, n_classes), dtype=np.int64)
-    np.add.at(cm, (y_true, y_pred), 1)
-    return cm
-
-
-def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    return np.divide(num, den, out=np.zeros(num.shape, dtype=np.float64), where=den > 0)
+    if y_true.size == 0:
+        return np.zeros((n_classes, n_classes), dtype=np.int64)
+    return skm.confusion_matrix(y_true, y_pred, labels=np.arange(n_classes)).astype(np.int64)
 
 
 def per_class_metrics(cm: np.ndarray) -> dict[str, np.ndarray]:
     """Precision, sensitivity, specificity, F1 and support of each class.
+
+    Precision, recall (sensitivity), F1 and support are scikit-learn's
+    ``precision_recall_fscore_support`` (``zero_division=0``) of the matrix's items;
+    specificity (which scikit-learn lacks) is TN / (TN + FP) from the matrix.
 
     Parameters
     ----------
@@ -67,19 +68,23 @@ def per_class_metrics(cm: np.ndarray) -> dict[str, np.ndarray]:
     dict of str → ndarray, shape (n_classes,)
         ``precision``, ``sensitivity``, ``specificity``, ``f1`` (float) and ``support`` (int).
     """
-    cm = np.asarray(cm, dtype=np.float64)
-    tp = np.diag(cm)
+    cm = np.asarray(cm, dtype=np.int64)
+    k = cm.shape[0]
+    true, pred = np.divmod(np.repeat(np.arange(k * k), cm.ravel()), k)
+    precision, recall, f1, support = skm.precision_recall_fscore_support(
+        true, pred, labels=np.arange(k), zero_division=0
+    ) if true.size else (np.zeros(k),) * 3 + (np.zeros(k, dtype=np.int64),)
+    tp = np.diag(cm).astype(np.float64)
     fp = cm.sum(axis=0) - tp
-    fn = cm.sum(axis=1) - tp
-    tn = cm.sum() - tp - fp - fn
-    precision = _ratio(tp, tp + fp)
-    sensitivity = _ratio(tp, tp + fn)
+    tn = cm.sum() - cm.sum(axis=1) - fp
+    den = tn + fp
+    specificity = np.divide(tn, den, out=np.zeros(k), where=den > 0)
     return {
-        "precision": precision,
-        "sensitivity": sensitivity,
-        "specificity": _ratio(tn, tn + fp),
-        "f1": _ratio(2 * precision * sensitivity, precision + sensitivity),
-        "support": (tp + fn).astype(np.int64),
+        "precision": np.asarray(precision, dtype=np.float64),
+        "sensitivity": np.asarray(recall, dtype=np.float64),
+        "specificity": specificity,
+        "f1": np.asarray(f1, dtype=np.float64),
+        "support": np.asarray(support, dtype=np.int64),
     }
 
 

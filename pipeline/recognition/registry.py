@@ -1,4 +1,4 @@
-"""Build a recogniser by name from the run's settings."""
+"""Build a recogniser by name from the run's settings (the table is ``methods.ESTIMATORS``)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,9 @@ from typing import Any
 from pipeline.config import Settings
 from pipeline.errors import ConfigError
 from pipeline.recognition.base import MotionClassifier
-from pipeline.recognition.cnn import CNNClassifier
-from pipeline.recognition.hmm import HMMClassifier
-from pipeline.recognition.mlp import MLPMotionClassifier
+from pipeline.recognition.methods import ESTIMATORS, METHODS
 
-METHODS: tuple[str, ...] = ("cnn", "hmm", "mlp")
+__all__ = ["METHODS", "make_classifier"]
 
 
 def make_classifier(
@@ -26,13 +24,15 @@ def make_classifier(
 
     Parameters
     ----------
-    name : {"cnn", "hmm", "mlp"}
+    name : str
+        One of :data:`~pipeline.recognition.methods.METHODS`.
     settings : Settings
-        ``training`` configures the CNN, ``hmm`` and ``mlp`` the baselines;
-        ``tensors.pad_mode`` tells the baselines where the valid frames are.
+        ``training`` configures the CNN, ``hmm`` / ``mlp`` / ``cnn_plus`` /
+        ``minirocket`` their methods; ``tensors.pad_mode`` tells them where the valid
+        frames are.
     seed : int
     progress : callable(str), optional
-        CNN per-epoch progress lines.
+        Per-epoch progress lines (the methods that train networks).
     **overrides
         Constructor parameters replacing the settings' (e.g. ``kernel_size=5``).
 
@@ -41,49 +41,18 @@ def make_classifier(
     ConfigError
         Unknown method name or parameter.
     """
-    if name == "cnn":
-        t = settings.training
-        params: dict[str, Any] = dict(
-            epochs=t.epochs,
-            batch_size=t.batch_size,
-            learning_rate=t.learning_rate,
-            optimizer=t.optimizer,
-            patience=t.patience,
-            dropout=t.dropout,
-            kernel_size=t.kernel_size,
-            pool_size=t.pool_size,
-            device=t.device,
-            seed=seed,
-            progress=progress,
-        )
-        cls: type[MotionClassifier] = CNNClassifier
-    elif name == "hmm":
-        h = settings.hmm
-        params = dict(
-            n_states=h.n_states,
-            n_symbols=h.n_symbols,
-            n_iter=h.n_iter,
-            emission_floor=h.emission_floor,
-            pad_mode=settings.tensors.pad_mode,
-            seed=seed,
-        )
-        cls = HMMClassifier
-    elif name == "mlp":
-        m = settings.mlp
-        params = dict(
-            hidden_layers=tuple(m.hidden_layers),
-            features=m.features,
-            max_iter=m.max_iter,
-            pad_mode=settings.tensors.pad_mode,
-            seed=seed,
-        )
-        cls = MLPMotionClassifier
-    else:
+    spec = ESTIMATORS.get(name)
+    if spec is None:
         raise ConfigError(
             f"unknown recognition method {name!r} (expected one of {', '.join(METHODS)})"
         )
-    unknown = set(overrides) - set(cls._param_names())
+    cls = spec.estimator_class()
+    accepted = set(cls._param_names())
+    unknown = set(overrides) - accepted
     if unknown:
         raise ConfigError(f"unknown {name} parameter(s): {', '.join(sorted(unknown))}")
+    params = spec.params(settings) | {"seed": seed}
+    if "progress" in accepted:
+        params["progress"] = progress
     params.update(overrides)
     return cls(**params)

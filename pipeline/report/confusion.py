@@ -36,6 +36,8 @@ class ConfusionMatrix:
     classes: list[str]
     matrix: np.ndarray
     n_matrices: int = 1
+    #: Feature set of the evaluation (files before feature sets: "paper14").
+    feature_set: str = "paper14"
 
     def row_normalised(self) -> np.ndarray:
         """Rows divided by their sums (a row that sums to 0 stays 0)."""
@@ -127,11 +129,35 @@ def parse_confusion(obj: Any, summary: pd.DataFrame, path: Path) -> list[Confusi
             if match is None and len(known[f]) == 1:
                 match = next(iter(known[f]))
             ident[f] = match if match is not None else "?"
-        gkey = (ident["dataset"], ident["method"], ident["split"], tuple(classes))
+        fs = str(rec.get("feature_set") or ctx.get("feature_set") or "paper14")
+        gkey = (ident["dataset"], ident["method"], ident["split"], fs, tuple(classes))
         if gkey in groups:
             g = groups[gkey]
             g.matrix = g.matrix + mat
             g.n_matrices += 1
         else:
-            groups[gkey] = ConfusionMatrix(*gkey[:3], classes=classes, matrix=mat)
+            groups[gkey] = ConfusionMatrix(*gkey[:3], classes=classes, matrix=mat, feature_set=fs)
     return [groups[k] for k in sorted(groups)]
+
+
+def best_model_matrices(matrices: list[ConfusionMatrix], summary: pd.DataFrame) -> list[ConfusionMatrix]:
+    """Per (dataset, split): the matrix of the method × feature set with the best mean accuracy.
+
+    Matrices that ``summary.csv`` has no accuracy for are kept only where nothing better is known.
+    """
+    acc = summary[summary["metric"].astype(str) == "accuracy"].copy()
+    if "feature_set" not in acc:
+        acc["feature_set"] = "paper14"
+    score = {
+        (str(d), str(m), str(sp), str(f)): float(v)
+        for d, m, sp, f, v in zip(acc["dataset"], acc["method"], acc["split"], acc["feature_set"],
+                                  acc["mean"], strict=True)
+    }  # fmt: skip
+    best: dict[tuple[str, str], ConfusionMatrix] = {}
+    for cm in matrices:
+        key = (cm.dataset, cm.split)
+        s = score.get((cm.dataset, cm.method, cm.split, cm.feature_set), -np.inf)
+        old = best.get(key)
+        if old is None or s > score.get((old.dataset, old.method, old.split, old.feature_set), -np.inf):
+            best[key] = cm
+    return [best[k] for k in sorted(best)]

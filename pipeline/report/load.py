@@ -27,7 +27,7 @@ import pandas as pd
 
 from pipeline import layout
 from pipeline.errors import DataContractError
-from pipeline.report.confusion import ConfusionMatrix, parse_confusion
+from pipeline.report.confusion import ConfusionMatrix, best_model_matrices, parse_confusion
 
 #: Text that marks synthetic data wherever its results appear.
 SYNTHETIC_LABEL = "SYNTHETIC data"
@@ -159,6 +159,9 @@ def load_summary(path: Path) -> pd.DataFrame:
     if df.empty:
         raise DataContractError(f"{path}: no recognition metrics (the file has no rows)")
     df = _numeric(df, ("mean", "ci95_low", "ci95_high", "n_seeds"), path)
+    if "feature_set" not in df:  # files written before feature sets
+        df["feature_set"] = "paper14"
+    df["feature_set"] = df["feature_set"].fillna("paper14").astype(str)
     return df
 
 
@@ -181,10 +184,12 @@ def load_experiments(path: Path) -> pd.DataFrame | None:
 
 
 def load_runs(path: Path) -> pd.DataFrame | None:
-    """Read ``runs.csv`` or return ``None`` when absent."""
+    """Read ``runs.csv`` or return ``None`` when absent (``feature_set`` filled for older files)."""
     if not path.is_file():
         return None
     df = _read_csv(path, RUNS_COLUMNS, dtype={"dataset": str, "method": str, "split": str})
+    if "feature_set" not in df:
+        df["feature_set"] = "paper14"
     return _numeric(df, ("seed", *METRICS), path)
 
 
@@ -258,7 +263,7 @@ def load_confusion(path: Path, summary: pd.DataFrame) -> list[ConfusionMatrix]:
         obj = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DataContractError(f"{path}: not valid JSON: {exc}") from None
-    return parse_confusion(obj, summary, path)
+    return best_model_matrices(parse_confusion(obj, summary, path), summary)
 
 
 # --- everything -----------------------------------------------------------------------------

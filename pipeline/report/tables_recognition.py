@@ -49,8 +49,36 @@ def summary_metric_names(summary: pd.DataFrame) -> list[str]:
     return [m for m in METRICS if m in present] + [m for m in present if m not in METRICS]
 
 
+#: Role of each method in the tables (the peer baseline is the bar the own models must clear).
+METHOD_ROLES = {"minirocket": "peer baseline", "cnn_plus": "own model", "cnn": "paper's CNN"}
+
+
+def _recognition_row(g: pd.DataFrame, metrics: list[str], scale: float) -> list[Cell]:
+    """Metric cells (mean [95 % CI]), seed and run counts of one method × feature set × split."""
+    g = g.set_index("metric")
+    cells: list[Cell] = []
+    for m in metrics:
+        if m in g.index:
+            r = g.loc[m]
+            r = r.iloc[0] if isinstance(r, pd.DataFrame) else r
+            cells.append(fmt_ci(r["mean"], r["ci95_low"], r["ci95_high"], scale))
+        else:
+            cells.append(MISSING)
+    counts = []
+    for col in ("n_seeds", "n_runs"):
+        if col not in g or not g[col].notna().any():
+            counts.append(MISSING)
+            continue
+        n = g.loc["accuracy", col] if "accuracy" in g.index else g[col].min()
+        counts.append(fmt_int(n.iloc[0] if isinstance(n, pd.Series) else n))
+    return [*cells, *counts]
+
+
 def recognition_table(data: ReportData, dataset: str) -> Table:
-    """Metrics of one dataset per method and split (mean [95 % CI] over seeds), with the paper's accuracy.
+    """Metrics of one dataset per method × feature set × protocol (mean [95 % CI] over runs).
+
+    The peer baseline (``minirocket``) is a row like the others, named as such; the last
+    column quotes the paper's accuracy on its own dataset.
 
     Parameters
     ----------
@@ -59,46 +87,35 @@ def recognition_table(data: ReportData, dataset: str) -> Table:
         A value of ``summary.csv``'s ``dataset`` column.
     """
     s = data.summary[data.summary["dataset"] == dataset]
+    if "feature_set" not in s:
+        s = s.assign(feature_set="paper14")
     scale = data.scales.get("summary", 100.0)
     metrics = summary_metric_names(data.summary)
-    rows: list[list[Cell]] = []
-    pairs = sorted(
-        {(m, sp) for m, sp in zip(s["method"], s["split"], strict=True)},
-        key=lambda p: (method_sort_key(p[0]), split_sort_key(p[1])),
+    keys = sorted(
+        set(zip(s["method"], s["feature_set"].astype(str), s["split"], strict=True)),
+        key=lambda k: (split_sort_key(k[2]), k[1], method_sort_key(k[0])),
     )
-    for method, split in pairs:
-        g = s[(s["method"] == method) & (s["split"] == split)].set_index("metric")
-        cells: list[Cell] = [method_label(method), str(split)]
-        for m in metrics:
-            if m in g.index:
-                r = g.loc[m]
-                r = r.iloc[0] if isinstance(r, pd.DataFrame) else r
-                cells.append(fmt_ci(r["mean"], r["ci95_low"], r["ci95_high"], scale))
-            else:
-                cells.append(MISSING)
-        n = g.loc["accuracy", "n_seeds"] if "accuracy" in g.index else g["n_seeds"].min()
-        n = n.iloc[0] if isinstance(n, pd.Series) else n
+    rows: list[list[Cell]] = []
+    for method, fs, split in keys:
+        g = s[(s["method"] == method) & (s["feature_set"].astype(str) == fs) & (s["split"] == split)]
+        role = METHOD_ROLES.get(str(method))
+        label = f"{method_label(method)} ({role})" if role else method_label(method)
         paper = PAPER_ACCURACY_PCT.get(method_key(method))
-        cells += [fmt_int(n), fmt_num(paper, 1) if paper is not None else MISSING]
-        rows.append(cells)
-    columns = [
-        "Method",
-        "Split",
-        *[f"{METRIC_NAMES.get(m, m)}, %" for m in metrics],
-        "n_seeds",
-        f"Accuracy, % — {PAPER_LABEL}",
-    ]
+        rows.append([label, fs, str(split), *_recognition_row(g, metrics, scale),
+                     fmt_num(paper, 1) if paper is not None else MISSING])  # fmt: skip
+    columns = ["Method", "Feature set", "Split", *[f"{METRIC_NAMES.get(m, m)}, %" for m in metrics],
+               "n_seeds", "runs", f"Accuracy, % — {PAPER_LABEL}"]  # fmt: skip
+    quoted = ", ".join(f"{PAPER_METHOD_NAMES[k]} {fmt_num(v, 1)} %" for k, v in PAPER_ACCURACY_PCT.items())
     return Table(
         key=f"recognition-{slug(dataset)}",
         caption=f"Recognition metrics on {dataset_label(dataset, data.is_synthetic(dataset))} "
         "(test set; mean [95 % CI] over seeds)",
         columns=columns,
         rows=rows,
-        note=f"Last column: the accuracy the paper reports on its own dataset ({PAPER_LABEL}: "
-        + ", ".join(
-            f"{PAPER_METHOD_NAMES[k]} {fmt_num(v, 1)} %" for k, v in PAPER_ACCURACY_PCT.items()
-        )
-        + "); not measured here.",
+        note="The interval is over all runs (seeds × folds of the protocol). "
+        f"Last column: the accuracy the paper reports on its own dataset with a random split "
+        f"({PAPER_LABEL}: {quoted}); quoted, not measured here. minirocket is the peer baseline "
+        "(aeon MiniRocket + ridge) every own model is compared with.",
     )
 
 

@@ -33,6 +33,7 @@ def _settings(epochs: int = 4) -> Settings:
     s.training.patience = 0
     s.training.seeds = [0, 1]
     s.training.splits = ["subject", "random"]
+    s.training.methods = ["cnn", "hmm", "mlp"]
     s.training.experiment_epochs = 2
     s.hmm.n_states, s.hmm.n_iter = 3, 5
     s.mlp.hidden_layers, s.mlp.max_iter = [16], 200
@@ -93,7 +94,7 @@ def test_baselines_beat_chance_on_separable_data(evaluated) -> None:
     out, _, lines = evaluated
     runs = pd.read_csv(out / "runs.csv")
     assert runs[runs.method != "cnn"]["accuracy"].min() >= 0.8
-    assert any(line.startswith("[tiny subject seed 0 cnn] epoch 1/4") for line in lines)
+    assert any(line.startswith("[tiny subject seed 0 fold 0 cnn paper14] epoch 1/4") for line in lines)
 
 
 def test_subject_split_skipped_with_a_reason(tmp_path) -> None:

@@ -61,3 +61,26 @@ def test_mean_ci95_t_distribution() -> None:
     assert mean == pytest.approx(0.94)
     assert (low, high) == pytest.approx((0.94 - half, 0.94 + half))
     assert mean_ci95([0.5]) == (0.5, 0.5, 0.5)
+
+
+def test_sklearn_metrics_reproduce_the_hand_written_formulas() -> None:
+    """The scikit-learn based figures equal the former hand-written TP/FP/FN/TN ones."""
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        k = int(rng.integers(2, 7))
+        y_true, y_pred = rng.integers(0, k, 60), rng.integers(0, k, 60)
+        cm = confusion_matrix(y_true, y_pred, k)
+        ref = np.zeros((k, k), int)
+        np.add.at(ref, (y_true, y_pred), 1)
+        np.testing.assert_array_equal(cm, ref)
+        tp = np.diag(ref).astype(float)
+        fp, fn = ref.sum(0) - tp, ref.sum(1) - tp
+        tn = ref.sum() - tp - fp - fn
+        with np.errstate(all="ignore"):
+            prec = np.nan_to_num(tp / (tp + fp))
+            sens = np.nan_to_num(tp / (tp + fn))
+            f1 = np.nan_to_num(2 * prec * sens / (prec + sens))
+            spec = np.nan_to_num(tn / (tn + fp))
+        m = per_class_metrics(cm)
+        for name, want in (("precision", prec), ("sensitivity", sens), ("f1", f1), ("specificity", spec)):
+            np.testing.assert_allclose(m[name], want, atol=1e-12)

@@ -1,0 +1,298 @@
+"""``cnn_plus``: a small multi-scale 1D-CNN trained for small data (not the paper's network).
+
+What differs from the Table V network (``cnn``), and why (docs/RECOGNITION.md):
+
+* **Input**: every channel standardised with the training part's mean and standard
+  deviation (over valid frames only), padding kept at 0, plus a 0/1 "valid frame"
+  channel, so the network sees where the sequence is and pools over valid frames only.
+* **Network** (:class:`MultiScaleCNN`): InceptionTime-style blocks (a 1×1 bottleneck,
+  parallel convolutions of 3 kernel lengths and a max-pool branch, batch norm, ReLU),
+  a residual shortcut, then a masked global average pool, dropout and a linear layer.
+  Multi-scale kernels see short and long parts of a movement; the global pool makes the
+  decision invariant to where in the window it happens.
+* **Training**: augmentation (:mod:`pipeline.recognition.augment`: left/right mirror
+  with label twins, rotation, body scale, time warp + crop) and Gaussian jitter, AdamW
+  weight decay, warm-up + cosine learning-rate schedule, label smoothing, early stopping
+  on the validation part with the best checkpoint restored.
+* **Ensemble**: ``n_models`` networks from seeds ``seed, seed + 1, ...`` (same data,
+  different initialisation, batch order and augmentation); probabilities averaged.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+from torch import nn
+
+from pipeline.errors import DataContractError
+from pipeline.recognition.augment import Augmentation, Augmenter
+from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.sequences import check_tensor, pad_offsets
+from pipeline.recognition.training import (
+    EpochProgress,
+    Recipe,
+    predict_logits,
+    resolve_device,
+    seed_everything,
+    train_network,
+)
+
+
+class InceptionBlock(nn.Module):
+    """Bottleneck → parallel convolutions (kernels ``kernels``) + max-pool branch → BN → ReLU."""
+
+    def __init__(self, n_in: int, filters: int, kernels: tuple[int, ...]) -> None:
+        super().__init__()
+        self.bottleneck = nn.Conv1d(n_in, filters, 1, bias=False)
+        self.convs = nn.ModuleList(
+            nn.Conv1d(filters, filters, k, padding=k // 2, bias=False) for k in kernels
+        )
+        self.pool = nn.Sequential(nn.MaxPool1d(3, 1, padding=1), nn.Conv1d(n_in, filters, 1, bias=False))
+        self.bn = nn.BatchNorm1d(filters * (len(kernels) + 1))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """(batch, n_in, frames) → (batch, filters · (len(kernels) + 1), frames)."""
+        b = self.bottleneck(x)
+        h = torch.cat([c(b) for c in self.convs] + [self.pool(x)], dim=1)
+        return torch.relu(self.bn(h))
+
+
+class MultiScaleCNN(nn.Module):
+    """Inception-style 1D-CNN with a residual shortcut and masked global average pooling.
+
+    Parameters
+    ----------
+    n_features : int
+        Input channels *including* the last, 0/1 valid-frame channel.
+    n_classes : int
+    filters : int
+        Filters per branch (a block outputs ``filters · (len(kernels) + 1)`` channels).
+    kernels : tuple of int
+        Odd kernel lengths, frames.
+    depth : int
+        Inception blocks; a residual shortcut spans all of them.
+    dropout : float
+    downsample : int
+        Average-pool the input in time by this factor first (2: 30 Hz → 15 Hz; the
+        smoothed angles carry little above a few Hz, and it halves the cost).
+    """
+
+    def __init__(
+        self,
+        n_features: int,
+        n_classes: int,
+        filters: int = 16,
+        kernels: tuple[int, ...] = (3, 7, 15),
+        depth: int = 3,
+        dropout: float = 0.3,
+        downsample: int = 2,
+    ) -> None:
+        super().__init__()
+        self.down = nn.AvgPool1d(downsample, ceil_mode=True) if downsample > 1 else nn.Identity()
+        width = filters * (len(kernels) + 1)
+        self.blocks = nn.ModuleList(
+            InceptionBlock(n_features if i == 0 else width, filters, kernels) for i in range(depth)
+        )
+        self.shortcut = nn.Sequential(nn.Conv1d(n_features, width, 1, bias=False), nn.BatchNorm1d(width))
+        self.dropout = nn.Dropout(dropout)
+        self.fc = nn.Linear(width, n_classes)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Logits (batch, n_classes) of x (batch, frames, features); last feature = valid mask."""
+        h0 = self.down(x.transpose(1, 2))
+        mask = h0[:, -1:, :]
+        h = h0
+        for block in self.blocks:
+            h = block(h)
+        h = torch.relu(h + self.shortcut(h0))
+        pooled = (h * mask).sum(-1) / mask.sum(-1).clamp_min(1.0)
+        return self.fc(self.dropout(pooled))
+
+
+class CNNPlusClassifier(MotionClassifier):
+    """Standardised, augmented, regularised multi-scale CNN ensemble (module docstring).
+
+    Parameters
+    ----------
+    epochs, batch_size, learning_rate, patience : training (AdamW, cosine schedule)
+    weight_decay : float
+    label_smoothing : float
+    dropout : float
+    filters : int
+    kernels : tuple of int
+    depth : int
+    downsample : int
+        Input time pooling factor (:class:`MultiScaleCNN`).
+    n_models : int
+        Ensemble size (seeds ``seed … seed + n_models − 1``).
+    jitter : float
+        Standard deviation of the Gaussian noise added to standardised inputs.
+    mirror, rotation_deg, scale, time_warp, crop :
+        :class:`~pipeline.recognition.augment.Augmentation` strengths.
+    pad_mode : str
+    device : str
+    seed : int
+    progress : callable(str), optional
+    """
+
+    estimator_name: ClassVar[str] = "cnn_plus"
+    model_file: ClassVar[str] = "model.pt"
+    _runtime_params: ClassVar[tuple[str, ...]] = ("progress",)
+
+    def __init__(
+        self,
+        epochs: int = 80,
+        batch_size: int = 32,
+        learning_rate: float = 3e-3,
+        patience: int = 30,
+        weight_decay: float = 1e-2,
+        label_smoothing: float = 0.1,
+        dropout: float = 0.3,
+        filters: int = 16,
+        kernels: tuple[int, ...] = (3, 7, 15),
+        depth: int = 3,
+        downsample: int = 2,
+        n_models: int = 3,
+        jitter: float = 0.05,
+        mirror: bool = True,
+        rotation_deg: float = 15.0,
+        scale: float = 0.1,
+        time_warp: float = 0.2,
+        crop: float = 0.85,
+        pad_mode: str = "post",
+        device: str = "cpu",
+        seed: int = 0,
+        progress: Callable[[str], None] | None = None,
+    ) -> None:
+        self.epochs = epochs
+        self.batch_size = batch_size
+        self.learning_rate = learning_rate
+        self.patience = patience
+        self.weight_decay = weight_decay
+        self.label_smoothing = label_smoothing
+        self.dropout = dropout
+        self.filters = filters
+        self.kernels = kernels
+        self.depth = depth
+        self.downsample = downsample
+        self.n_models = n_models
+        self.jitter = jitter
+        self.mirror = mirror
+        self.rotation_deg = rotation_deg
+        self.scale = scale
+        self.time_warp = time_warp
+        self.crop = crop
+        self.pad_mode = pad_mode
+        self.device = device
+        self.seed = seed
+        self.progress = progress
+
+    # -- input preparation -------------------------------------------------------------
+    def _valid(self, lengths: np.ndarray, frames: int) -> np.ndarray:
+        start = pad_offsets(lengths, frames, self.pad_mode)
+        t = np.arange(frames)[None, :]
+        return (t >= start[:, None]) & (t < (start + lengths)[:, None])
+
+    def _prepare(self, X: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """Standardised channels (0 on padding) + the valid-frame channel."""
+        valid = self._valid(np.asarray(lengths), X.shape[1])
+        z = (X - self.mean_) / self.std_
+        z[~valid] = 0.0
+        return np.concatenate([z, valid[..., None]], axis=2).astype(np.float32)
+
+    def _lengths(self, X: np.ndarray, lengths: Any) -> np.ndarray:
+        from pipeline.recognition.sequences import infer_lengths
+
+        return np.asarray(lengths if lengths is not None else infer_lengths(X, self.pad_mode))
+
+    def _build(self) -> MultiScaleCNN:
+        return MultiScaleCNN(
+            self.n_features_ + 1, len(self.classes_), self.filters, tuple(self.kernels),
+            self.depth, self.dropout, self.downsample,
+        )  # fmt: skip
+
+    def _batch_fn(self, X: np.ndarray, y: np.ndarray, lengths: np.ndarray, seed: int):
+        names = self.feature_names_ or [f"c{i}" for i in range(X.shape[2])]
+        aug = Augmentation(self.mirror, self.rotation_deg, self.scale, self.time_warp, self.crop)
+        augmenter = Augmenter(names, [str(c) for c in self.classes_], aug, self.pad_mode, seed)
+        rng = np.random.default_rng(seed + 7919)
+
+        def batch(idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            xb, yb, lb = augmenter(X[idx], y[idx], lengths[idx])
+            z = self._prepare(xb, lb)
+            z[..., :-1] += (self.jitter * rng.standard_normal(z[..., :-1].shape)) * z[..., -1:]
+            return z, yb
+
+        return batch
+
+    # -- estimator hooks -----------------------------------------------------------------
+    def _fit_encoded(self, X, y, lengths, X_val, y_val, lengths_val) -> None:  # noqa: ANN001
+        X = check_tensor(np.asarray(X, dtype=np.float32))
+        lengths = self._lengths(X, lengths)
+        self.n_features_, self.input_length_ = X.shape[2], X.shape[1]
+        valid = self._valid(lengths, X.shape[1])
+        self.mean_ = X[valid].mean(axis=0).astype(np.float32)
+        self.std_ = np.maximum(X[valid].std(axis=0), 1e-6).astype(np.float32)
+        Xv = None
+        if X_val is not None:
+            Xv_raw = check_tensor(np.asarray(X_val, dtype=np.float32), "X_val")
+            Xv = self._prepare(Xv_raw, self._lengths(Xv_raw, lengths_val))
+        recipe = Recipe(
+            self.epochs, self.batch_size, self.learning_rate, "adam", self.patience,
+            self.weight_decay, "cosine", self.label_smoothing,
+        )  # fmt: skip
+        self.networks_, self.best_epochs_ = [], []
+        for k in range(self.n_models):
+            seed = self.seed + k
+            seed_everything(seed)
+            net = self._build()
+            cbs = [EpochProgress(self.epochs, self.progress, prefix=f"model {k + 1}: ")] if self.progress else []
+            res = train_network(
+                net, X, y, Xv, y_val, recipe=recipe, batch_fn=self._batch_fn(X, y, lengths, seed),
+                device=self.device, seed=seed, callbacks=cbs,
+            )  # fmt: skip
+            self.networks_.append(net)
+            self.best_epochs_.append(res.best_epoch)
+
+    def _predict_proba_encoded(self, X: Any, lengths: Any) -> np.ndarray:
+        X = check_tensor(np.asarray(X, dtype=np.float32))
+        if X.shape[2] != self.n_features_:
+            raise DataContractError(
+                f"X has {X.shape[2]} features, the model was trained on {self.n_features_}"
+            )
+        z = self._prepare(X, self._lengths(X, lengths))
+        dev = resolve_device(self.device)
+        return np.mean([softmax(predict_logits(n, z, dev)) for n in self.networks_], axis=0)
+
+    def _write_model(self, path: Path) -> None:
+        state = {f"net{k}.{name}": v.detach().cpu() for k, n in enumerate(self.networks_)
+                 for name, v in n.state_dict().items()}  # fmt: skip
+        state["mean"], state["std"] = torch.from_numpy(self.mean_), torch.from_numpy(self.std_)
+        buffer = io.BytesIO()
+        torch.save(state, buffer)
+        path.write_bytes(buffer.getvalue())
+
+    def _read_model(self, path: Path, state: dict[str, Any]) -> None:
+        self.n_features_ = int(state["n_features"])
+        self.input_length_ = int(state["input_length"])
+        self.best_epochs_ = state.get("best_epochs", [])
+        weights = torch.load(path, map_location="cpu", weights_only=True)
+        self.mean_, self.std_ = weights.pop("mean").numpy(), weights.pop("std").numpy()
+        self.networks_ = []
+        for k in range(self.n_models):
+            net = self._build()
+            prefix = f"net{k}."
+            net.load_state_dict({n[len(prefix):]: v for n, v in weights.items() if n.startswith(prefix)})
+            self.networks_.append(net.to(resolve_device(self.device)).eval())
+
+    def _state(self) -> dict[str, Any]:
+        return {
+            "n_features": self.n_features_,
+            "input_length": self.input_length_,
+            "best_epochs": self.best_epochs_,
+        }
