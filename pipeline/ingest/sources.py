@@ -94,6 +94,8 @@ def dataset_name(source: str, raw_dir: str | Path, label_set: str | None) -> str
     The label set's name when there is one (``kg10``); for canonical data the one
     ``dataset`` its manifests name (``synthetic`` for the generated corpus), else the raw
     folder's name; otherwise the source name (``kinder-gator``, ``utkinect``, ``irds``).
+    So the console and the output folders say ``poses`` for a canonical ``poses`` corpus
+    in ``data/raw``, never ``synthetic``.
     """
     if label_set:
         return label_set
@@ -109,7 +111,7 @@ def dataset_name(source: str, raw_dir: str | Path, label_set: str | None) -> str
         named.update(v.strip() for v in values.dropna() if v.strip())
     if len(named) == 1:
         return named.pop()
-    return "synthetic" if raw.name in ("synthetic", "raw") else raw.name
+    return raw.name
 
 
 # --------------------------------------------------------------------------- discovery
