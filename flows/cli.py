@@ -43,6 +43,7 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``kinect-nao`` argument parser: common options and one subcommand per module."""
     parser = argparse.ArgumentParser(
         prog="kinect-nao",
         description="Kinect skeleton recordings → NAO motion recognition, ABTN balance and a motion library.",
@@ -58,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``kinect-nao``: parse, run the subcommand, one-line errors; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not args.command:

@@ -160,26 +160,32 @@ class MetricsLayout:
 
     @property
     def runs(self) -> Path:
+        """``runs.csv``: one row per (dataset, method, split, seed, ...)."""
         return self.root / RUNS_FILE
 
     @property
     def summary(self) -> Path:
+        """``summary.csv``: mean and 95 % CI per metric."""
         return self.root / SUMMARY_FILE
 
     @property
     def per_class(self) -> Path:
+        """``per_class.csv``: per-class precision, sensitivity, specificity, F1."""
         return self.root / PER_CLASS_FILE
 
     @property
     def history(self) -> Path:
+        """``history.csv``: per-epoch training curves."""
         return self.root / HISTORY_FILE
 
     @property
     def experiments(self) -> Path:
+        """``experiments.csv``: the Fig. 10 / Table VI experiments."""
         return self.root / EXPERIMENTS_FILE
 
     @property
     def confusion(self) -> Path:
+        """``confusion.json``: summed confusion matrices."""
         return self.root / CONFUSION_FILE
 
     def by_dataset(self, dataset: str) -> MetricsLayout:
@@ -195,6 +201,7 @@ class ReportsLayout:
 
     @property
     def metrics(self) -> MetricsLayout:
+        """``metrics/``: the merged metric tables."""
         return MetricsLayout(self.root / METRICS_DIR)
 
     @property
@@ -204,6 +211,7 @@ class ReportsLayout:
 
     @property
     def balance_summary(self) -> Path:
+        """``balance/balance_summary.csv``: per-motion balance figures."""
         return self.balance_dir / BALANCE_SUMMARY_FILE
 
     @property
@@ -213,10 +221,12 @@ class ReportsLayout:
 
     @property
     def html(self) -> Path:
+        """``index.html``: the report page."""
         return self.root / REPORT_HTML_FILE
 
     @property
     def markdown(self) -> Path:
+        """``report.md``: the report as Markdown."""
         return self.root / REPORT_MARKDOWN_FILE
 
 

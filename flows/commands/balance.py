@@ -8,10 +8,12 @@ from flows.commands._common import add_dataset_argument, run_flow, settings_from
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao balance``."""
     add_dataset_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao balance``; returns the exit status."""
     from flows.balance import run_balance
 
     settings = settings_from(args)

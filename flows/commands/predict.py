@@ -18,10 +18,13 @@ import numpy as np
 import pandas as pd
 
 from flows.commands._common import SOURCES, settings_from
+from pipeline.config import Settings
 from pipeline.errors import PipelineError
+from pipeline.recording import Recording
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao predict``."""
     parser.add_argument("file", help="one raw recording")
     parser.add_argument("--model", default=None, help="saved model folder (default: the dataset's best)")
     parser.add_argument("--method", default=None, help="method whose saved model to use (default: the best one)")
@@ -41,7 +44,9 @@ def model_folder(models_dir: Path, dataset: str, method: str | None) -> Path:
     return root / (method or "cnn")
 
 
-def recording_tensor(rec, frames, settings, feature_set: str, pad_mode: str):
+def recording_tensor(
+    rec: Recording, frames: pd.DataFrame, settings: Settings, feature_set: str, pad_mode: str
+) -> tuple[np.ndarray, np.ndarray, str]:
     """The (1, length, F) input of one preprocessed recording in ``feature_set``, and a note."""
     from pipeline.preprocess.features import needs_positions
     from pipeline.preprocess.interpolate import resample_recording
@@ -63,6 +68,7 @@ def recording_tensor(rec, frames, settings, feature_set: str, pad_mode: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao predict``; returns the exit status."""
     from pipeline.ingest.sources import read_recording_file
     from pipeline.preprocess.run import preprocess_recording
     from pipeline.recognition.base import load_classifier

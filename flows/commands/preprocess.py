@@ -8,11 +8,13 @@ from flows.commands._common import add_data_arguments, run_flow, settings_from
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao preprocess``."""
     add_data_arguments(parser)
     parser.add_argument("--out", default=None, metavar="DIR", help="processed folder (default: data/processed/<dataset>)")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao preprocess``; returns the exit status."""
     from flows.end_to_end import ensure_default_corpus
     from flows.preprocess import run_preprocess
 

@@ -8,10 +8,12 @@ from flows.commands._common import add_dataset_argument, run_flow, settings_from
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao report``."""
     add_dataset_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao report``; returns the exit status."""
     from flows.report import report_flow
 
     settings = settings_from(args)

@@ -9,10 +9,12 @@ from flows.commands._common import add_data_arguments, run_flow, settings_from, 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao run``."""
     add_data_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao run``; returns the exit status."""
     from flows.end_to_end import run_end_to_end
 
     settings = settings_from(args)

@@ -8,11 +8,13 @@ from flows.commands._common import add_dataset_argument, run_flow, settings_from
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``kinect-nao train``."""
     add_dataset_argument(parser)
     parser.add_argument("--experiments", action="store_true", help="also run the Fig. 10 / Table VI experiments")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``kinect-nao train``; returns the exit status."""
     from flows.train import run_train
 
     settings = settings_from(args)
