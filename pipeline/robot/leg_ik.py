@@ -10,7 +10,10 @@ and sole frames (:func:`~pipeline.robot.kinematics.sole_transforms_matrix`):
 * in double support the right sole's pose relative to the left sole equals the nominal
   stance (same orientation, ``(0, −w, 0)``; 6 equations), so both soles are flat on the
   floor and do not move relative to each other. The stance sole defines the floor, so
-  in single support it is flat by construction.
+  in single support it is flat by construction;
+* in single support, optionally, the swing sole's lowest point stays at least a given
+  height above the stance sole's plane (one-sided; it moves the swing leg only, while the
+  CoM rows move the stance leg only).
 
 Damped Gauss-Newton (Levenberg-Marquardt) on the weighted residuals plus a Tikhonov term
 ``λ ||q − q_ref||²`` that keeps the solution near the reference (the human's angles, or
@@ -36,6 +39,7 @@ from pipeline.robot.support import (
     DOUBLE,
     LEFT,
     RIGHT,
+    foot_lift_heights,
     points_in_frame,
     reference_soles,
     relative_transform,
@@ -72,23 +76,46 @@ class IkResult(NamedTuple):
 def _residuals(
     q: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, width: float, model: RobotModel
 ) -> np.ndarray:
-    """Weighted residuals (n, 8): CoM xy, relative sole position (3), rotation (3)."""
+    """Weighted residuals (n, 9): CoM xy, relative sole position (3), rotation (3), swing
+    clearance shortfall (1).
+
+    ``target_ref`` (n, 3): CoM target x, y in the reference sole frame and the swing sole's
+    least height above the stance sole's plane (NaN: no clearance constraint).
+    """
     com = com_matrix(q, model)
     soles = sole_transforms_matrix(q, model)
-    c = points_in_frame(reference_soles(soles, phase), com)[:, :2] - target_ref
+    c = points_in_frame(reference_soles(soles, phase), com)[:, :2] - target_ref[:, :2]
     rel = relative_transform(soles[:, 0], soles[:, 1])
     dp = rel[:, :3, 3] - np.array([0.0, -width, 0.0])
     R = rel[:, :3, :3]
     rot = 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
     dbl = (phase == DOUBLE)[:, None]
-    return np.concatenate([_W_COM * c, np.where(dbl, _W_POS * dp, 0.0), np.where(dbl, _W_ROT * rot, 0.0)], 1)
+    lift = foot_lift_heights(soles)
+    swing_h = np.where(phase == LEFT, lift[:, 1], lift[:, 0])
+    short = np.where(np.isfinite(target_ref[:, 2]) & ~dbl[:, 0],
+                     np.minimum(swing_h - np.nan_to_num(target_ref[:, 2]), 0.0), 0.0)  # fmt: skip
+    return np.concatenate([_W_COM * c, np.where(dbl, _W_POS * dp, 0.0), np.where(dbl, _W_ROT * rot, 0.0),
+                           _W_POS * short[:, None]], 1)  # fmt: skip
 
 
-def _active(phase: np.ndarray) -> np.ndarray:
-    """Unknowns in play per frame, (n, 10) bool: both legs in double support, else the stance leg."""
-    left = np.isin(phase, (DOUBLE, LEFT))
-    right = np.isin(phase, (DOUBLE, RIGHT))
+def _active(phase: np.ndarray, clearance: np.ndarray) -> np.ndarray:
+    """Unknowns in play per frame, (n, 10) bool: both legs in double support, else the stance
+    leg, and the swing leg too where a clearance is required."""
+    left = np.isin(phase, (DOUBLE, LEFT)) | ((phase == RIGHT) & clearance)
+    right = np.isin(phase, (DOUBLE, RIGHT)) | ((phase == LEFT) & clearance)
     return np.concatenate([np.repeat(left[:, None], 5, 1), np.repeat(right[:, None], 5, 1)], 1)
+
+
+def _row_mask(phase: np.ndarray) -> np.ndarray:
+    """(n, 9, 10) Jacobian mask in single support: the CoM rows move the stance leg only, the
+    clearance row the swing leg only (the swing leg follows the human unless it would
+    touch the floor)."""
+    mask = np.ones((len(phase), 9, len(IK_COLUMNS)))
+    for code, stance, swing in ((LEFT, slice(0, 5), slice(5, 10)), (RIGHT, slice(5, 10), slice(0, 5))):
+        m = phase == code
+        mask[m, 0:2, swing] = 0.0
+        mask[m, 8, stance] = 0.0
+    return mask
 
 
 def _jacobian(q, phase, target_ref, width, model, r0):
@@ -124,9 +151,9 @@ def _gauss_newton_step(q, phase, target_ref, ref, model, width, regularisation):
     step is solved again without them (an active-set pass), so the free joints compensate
     instead of the iteration stalling against the limit.
     """
-    act = _active(phase)
+    act = _active(phase, np.isfinite(target_ref[:, 2]))
     r = _residuals(q, phase, target_ref, width, model)
-    jac = _jacobian(q, phase, target_ref, width, model, r)
+    jac = _jacobian(q, phase, target_ref, width, model, r) * _row_mask(phase)
     step = _solve(jac, r, q[:, IK_COLUMNS], ref, act, regularisation)
     lo, hi = _bounds(q, model)
     x = q[:, IK_COLUMNS]
@@ -146,6 +173,7 @@ def solve_legs(
     iterations: int = 40,
     regularisation: float = 1.0,
     tolerance_rad: float = 1e-5,
+    clearance_m: np.ndarray | None = None,
 ) -> IkResult:
     """Leg angles that put the CoM on target and, in double support, the feet in stance.
 
@@ -153,7 +181,8 @@ def solve_legs(
     ----------
     q_ref : ndarray, shape (n, 24), radians
         Reference angles (start point and Tikhonov target); the non-leg joints, HipYawPitch
-        and the swing leg in single support are returned as given (limits applied).
+        and the swing leg in single support are returned as given (limits applied; the
+        swing leg raised where ``clearance_m`` requires).
     phase : ndarray of int, shape (n,)
         DOUBLE / LEFT / RIGHT.
     target_ref : ndarray, shape (n, 2), metres
@@ -168,6 +197,11 @@ def solve_legs(
         λ of the Tikhonov term, per rad² (the residuals are per mm).
     tolerance_rad : float
         Convergence threshold on the largest joint step.
+    clearance_m : ndarray, shape (n,), optional
+        Single support: the least height of the swing sole's lowest point above the
+        stance sole's plane, metres (NaN or absent: none). Where the reference would put
+        the swing foot lower, its leg is raised just enough (a one-sided constraint on
+        the swing leg's joints only).
 
     Returns
     -------
@@ -175,6 +209,8 @@ def solve_legs(
     """
     q = enforce_limits(np.asarray(q_ref, dtype=np.float64), model)
     ref = q[:, IK_COLUMNS].copy()
+    h = np.full(len(q), np.nan) if clearance_m is None else np.asarray(clearance_m, dtype=np.float64)
+    target_ref = np.column_stack([np.asarray(target_ref, dtype=np.float64)[:, :2], h])
     todo = np.arange(len(q))
     for _ in range(iterations):
         if todo.size == 0:

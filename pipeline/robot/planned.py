@@ -52,6 +52,8 @@ class PlannedOptions(NamedTuple):
     smooth_s: float = 0.1
     ik_iterations: int = 40
     temporal_passes: int = 2
+    swing_clearance_m: float = 0.01
+    swing_rise_s: float = 0.15
 
     @classmethod
     def from_settings(cls, settings: object) -> PlannedOptions:
@@ -130,9 +132,29 @@ def blended_reference(
     return np.where(double[:, None], q_double, out)
 
 
+def swing_clearance_profile(
+    double: np.ndarray, time_s: np.ndarray, groups: np.ndarray, clearance_m: float, rise_s: float
+) -> np.ndarray:
+    """Least swing-sole height per frame, metres (NaN in double support).
+
+    0 at lift-off and touch-down, ``clearance_m`` in between, minimum-jerk ramps of
+    ``rise_s`` (at most half the run) so the constraint never makes a step.
+    """
+    t = np.asarray(time_s, dtype=np.float64)
+    frame = pd.DataFrame({"t": np.where(double, t, np.nan)})
+    grp = frame.groupby(groups)
+    t_prev, t_next = grp.ffill()["t"].to_numpy(), grp.bfill()["t"].to_numpy()
+    run = np.where(np.isfinite(t_prev) & np.isfinite(t_next), t_next - t_prev, np.inf)
+    ramp = np.maximum(np.minimum(rise_s, run / 2), 1e-9)
+    up = np.where(np.isfinite(t_prev), min_jerk((t - t_prev) / ramp), 1.0)
+    down = np.where(np.isfinite(t_next), min_jerk((t_next - t) / ramp), 1.0)
+    return np.where(double, np.nan, clearance_m * np.minimum(up, down))
+
+
 def solve_temporal(
     q_ref: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, time_s: np.ndarray,
     runs: np.ndarray, model: RobotModel, width: float, o: PlannedOptions,
+    clearance_m: np.ndarray | None = None,
 ) -> IkResult:
     """Leg IK with temporal consistency: independent per-frame solves, then ``temporal_passes``
     re-solves whose reference is the human's angles plus the **time-smoothed** correction
@@ -142,10 +164,12 @@ def solve_temporal(
     straight and ankle pitched, or knee bent); independent solves may flip between them.
     Each pass pulls every frame towards its neighbours' correction, so one branch wins.
     """
-    r = solve_legs(q_ref, phase, target_ref, model, width, iterations=o.ik_iterations)
+    r = solve_legs(q_ref, phase, target_ref, model, width, iterations=o.ik_iterations,
+                   clearance_m=clearance_m)  # fmt: skip
     for _ in range(o.temporal_passes):
         delta = smooth_in_time(r.q - q_ref, time_s, runs, o.smooth_s)
-        r = solve_legs(q_ref + delta, phase, target_ref, model, width, iterations=min(o.ik_iterations, 12))
+        r = solve_legs(q_ref + delta, phase, target_ref, model, width,
+                       iterations=min(o.ik_iterations, 12), clearance_m=clearance_m)  # fmt: skip
     return r
 
 
@@ -187,9 +211,11 @@ def plan_balance(
     runs = np.cumsum(np.concatenate([[0], (phase[1:] != phase[:-1]) | (groups[1:] != groups[:-1])]))
     t = np.asarray(time_s, dtype=np.float64)
 
+    clearance = swing_clearance_profile(dbl, t, groups, o.swing_clearance_m, o.swing_rise_s)
+
     def solve(rows: np.ndarray, ref: np.ndarray):
         return solve_temporal(ref[rows], phase[rows], target_ref[rows], t[rows], runs[rows],
-                              model, stance.width_m, o)  # fmt: skip
+                              model, stance.width_m, o, clearance[rows])  # fmt: skip
 
     if dbl.any():
         r = solve(dbl, q0)

@@ -151,7 +151,7 @@ def test_feet_stay_put_in_double_support(planned) -> None:
 def test_swing_foot_stays_above_the_floor(planned) -> None:
     _, report = planned
     single = report["support"] != "double"
-    assert (report.loc[single, "swing_clearance_m"] > -0.005).all()
+    assert (report.loc[single, "swing_clearance_m"] > -0.003).all()  # raised where it would dip
 
 
 def test_flight_is_planned_as_double_support() -> None:
