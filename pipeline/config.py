@@ -468,6 +468,10 @@ class BalanceSettings(_Section):
     ik_iterations: int = Field(40, ge=1)
     #: Planned: IK re-solves around the time-smoothed correction (one IK branch over time).
     temporal_passes: int = Field(2, ge=0)
+    #: Planned: in single support the swing sole stays this far above the floor, m ...
+    swing_clearance_m: float = Field(0.01, ge=0)
+    #: ... reached this long after lift-off (and left this long before touch-down), s.
+    swing_rise_s: float = Field(0.15, gt=0)
 
     @model_validator(mode="after")
     def _ranges(self) -> BalanceSettings:
