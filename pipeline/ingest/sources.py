@@ -184,51 +184,72 @@ def _discover_canonical(
                 )
             )  # fmt: skip
             continue
-        for number, rec in enumerate(table.to_dict("records"), start=1):
-            path = Path(rec["resolved_path"])
-            listed.add(path)
-            rid = rec["recording_id"]
-            meta = {
-                "dataset": rec["dataset"],
-                "subject": rec["subject"],
-                "motion": rec["motion"],
-                "label": rec["motion"],
-                "repetition": int(rec["repetition"]),
-                "origin": rec["source"] or "canonical",
-                "kinect_version": 2,
-                "manifest": str(manifest),
-                "manifest_row": number,
-                "sensor": rec.get("sensor", ""),
-            }
-            item = RawItem(rid, "canonical", str(path), meta)
-            where = f"{manifest.name} row {number}"
-            if rid in first_seen:
-                rows.append(
-                    _row_from_item(
-                        item,
-                        "duplicate_id",
-                        f"recording id {rid!r} repeats ({where}; first at {first_seen[rid]})",
-                    )
+        _manifest_items(table, manifest, raw_dir, settings, first_seen, listed, items, rows)
+    rows += _stray_csv_rows(raw_dir, listed)
+    return items, rows
+
+
+def _manifest_items(
+    table: pd.DataFrame,
+    manifest: Path,
+    raw_dir: Path,
+    settings: IngestSettings,
+    first_seen: dict[str, str],
+    listed: set[Path],
+    items: list[RawItem],
+    rows: list[dict[str, Any]],
+) -> None:
+    """Items (appended to ``items``) and failed rows (to ``rows``) of one read manifest."""
+    for number, rec in enumerate(table.to_dict("records"), start=1):
+        path = Path(rec["resolved_path"])
+        listed.add(path)
+        rid = rec["recording_id"]
+        meta = {
+            "dataset": rec["dataset"],
+            "subject": rec["subject"],
+            "motion": rec["motion"],
+            "label": rec["motion"],
+            "repetition": int(rec["repetition"]),
+            "origin": rec["source"] or "canonical",
+            "kinect_version": 2,
+            "manifest": str(manifest),
+            "manifest_row": number,
+            "sensor": rec.get("sensor", ""),
+        }
+        item = RawItem(rid, "canonical", str(path), meta)
+        where = f"{manifest.name} row {number}"
+        if rid in first_seen:
+            rows.append(
+                _row_from_item(
+                    item,
+                    "duplicate_id",
+                    f"recording id {rid!r} repeats ({where}; first at {first_seen[rid]})",
                 )
-                continue
-            first_seen[rid] = f"{manifest} row {number}"
-            problem = canonical.manifest_row_problem(
-                rec, raw_dir, where,
-                allow_outside_raw=bool(getattr(settings, "allow_outside_raw", False)),
-                classes=tuple(getattr(settings, "classes", ()) or ()),
-            )  # fmt: skip
-            if problem is not None:
-                rows.append(_row_from_item(item, *problem))
-                continue
-            if not path.exists():
-                rows.append(
-                    _row_from_item(
-                        item, "file_missing", f"{where} points at a missing file: {rec['path']}"
-                    )
+            )
+            continue
+        first_seen[rid] = f"{manifest} row {number}"
+        problem = canonical.manifest_row_problem(
+            rec, raw_dir, where,
+            allow_outside_raw=bool(getattr(settings, "allow_outside_raw", False)),
+            classes=tuple(getattr(settings, "classes", ()) or ()),
+        )  # fmt: skip
+        if problem is not None:
+            rows.append(_row_from_item(item, *problem))
+            continue
+        if not path.exists():
+            rows.append(
+                _row_from_item(
+                    item, "file_missing", f"{where} points at a missing file: {rec['path']}"
                 )
-                continue
-            items.append(item)
-    for stray in sorted(raw_dir.rglob("*.csv")):  # every CSV under the raw folder is accounted for
+            )
+            continue
+        items.append(item)
+
+
+def _stray_csv_rows(raw_dir: Path, listed: set[Path]) -> list[dict[str, Any]]:
+    """``not_in_manifest`` rows: every CSV under the raw folder is accounted for."""
+    rows: list[dict[str, Any]] = []
+    for stray in sorted(raw_dir.rglob("*.csv")):
         resolved = stray.resolve()
         if stray.name == MANIFEST_NAME or resolved in listed or stray.name.endswith(SIDECAR_SUFFIXES):
             continue
@@ -241,7 +262,7 @@ def _discover_canonical(
                 f"CSV file not listed in any {MANIFEST_NAME} (no metadata)",
             )
         )  # fmt: skip
-    return items, rows
+    return rows
 
 
 def _discover_named_files(
@@ -321,13 +342,21 @@ def _discover_utkinect(
             )
             continue
         items.append(item)
+    return items, rows + _unlabelled_utkinect_rows(raw_dir, items, rows)
+
+
+def _unlabelled_utkinect_rows(
+    raw_dir: Path, items: list[RawItem], rows: list[dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """``unlabelled`` rows: joints files with no segment in the action label file."""
     labelled = {Path(i.path).resolve() for i in items} | {
         Path(r["source_path"]).resolve() for r in rows
     }
+    out: list[dict[str, Any]] = []
     base = utkinect.joints_file(raw_dir, "x").parent
     for stray in sorted(base.glob("joints_*.txt")):
         if stray.resolve() not in labelled:
-            rows.append(
+            out.append(
                 quarantine_row(
                     {"recording_id": f"utk_{stray.stem.removeprefix('joints_')}", "dataset": utkinect.DATASET,
                      "source": "utkinect", "source_path": str(stray), "source_sha256": _safe_sha256(stray),
@@ -336,7 +365,7 @@ def _discover_utkinect(
                     "joints file has no segment in the action label file",
                 )
             )  # fmt: skip
-    return items, rows
+    return out
 
 
 # --------------------------------------------------------------------------- adapters
