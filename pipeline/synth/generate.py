@@ -22,6 +22,7 @@ from pipeline.config import SynthSettings
 from pipeline.errors import ConfigError
 from pipeline.ingest.canonical import manifest_row, write_canonical_csv, write_manifest
 from pipeline.joints import TRACKED
+from pipeline.layout import MANIFEST_FILE
 from pipeline.recording import Recording
 from pipeline.synth import anthropometry, body_model, keyframes, sensor
 from pipeline.synth import motions as motions_module
@@ -492,7 +493,7 @@ def write_corpus(
             progress(
                 f"synth: {subj.label} ({subj.index}/{subjects}): {len(recs)} recordings, {frames} frames"
             )
-    manifest = write_manifest(rows, out / "manifest.csv")
+    manifest = write_manifest(rows, out / MANIFEST_FILE)
     params = generator_parameters(
         subjects, repetitions, seed, chosen, clean, population, camera, sensor_model
     )
