@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.config import IngestSettings, PreprocessSettings
-from pipeline.joints import NAO_V5_LIMITS
+from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS, NAO_V5_VELOCITY_LIMITS
 
 
 def test_abtn_on_kg10_subset(kinder_gator_dir):
@@ -40,3 +40,36 @@ def test_abtn_on_kg10_subset(kinder_gator_dir):
         flagged[kg10[rec.motion]] = flagged.get(kg10[rec.motion], 0) + int(s.n_infeasible)
     counts = pd.Series(flagged)
     assert counts.sum() <= 0.01 * 30 * 150  # rare: at most ~1 % of the frames
+
+
+def test_planned_balance_on_kg10_subset(kinder_gator_dir):
+    """Planned balance on real KG-10 recordings (detected contacts): the static CoM inside the
+    true polygon on every frame, the ZMP on ≥ 99 %, and the retimed export within NAO's
+    velocity limits from StandInit."""
+    from pipeline.config import RetimeSettings
+    from pipeline.ingest.label_sets import LABEL_SETS
+    from pipeline.ingest.sources import read_recording_file
+    from pipeline.library.retime import playable_trajectory
+    from pipeline.preprocess.run import preprocess_recording
+    from pipeline.robot import balance_trajectory
+
+    kg10 = LABEL_SETS["kg10"]
+    files = sorted(
+        f for f in (kinder_gator_dir / "Adults").glob("*.csv")
+        if any(f"-{m}-" in f.name for m in kg10)
+    )[5::29][:10]  # fmt: skip
+    frames = pd.concat(
+        [preprocess_recording(read_recording_file(f, "kinder-gator", IngestSettings()),
+                              PreprocessSettings())[0] for f in files],
+        ignore_index=True,
+    )  # fmt: skip
+    balanced, report = balance_trajectory(frames)
+    assert (report["margin_after"] >= 0).all()
+    assert (report["zmp_margin_after"] >= 0).mean() >= 0.99
+    assert report["feasible"].mean() >= 0.99
+    vmax = np.array([NAO_V5_VELOCITY_LIMITS[j] for j in NAO_JOINTS])
+    for _, g in balanced.groupby(frames["recording_id"].to_numpy()):
+        traj, info = playable_trajectory(g, RetimeSettings())
+        q, t = traj[list(NAO_JOINTS)].to_numpy(), traj["time_s"].to_numpy()
+        assert np.all(np.abs(np.diff(q, axis=0)) <= 0.8 * vmax * np.diff(t)[:, None] + 1e-9)
+        assert info.peak_velocity_ratio <= 0.8 + 1e-9
