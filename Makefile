@@ -6,7 +6,7 @@ PIP := $(PY) -m pip
 # torch 2.13.0 first: on these machines its CPU wheel is on disk; an unpinned torch pulls a CUDA build.
 TORCH_PIN ?= torch==2.13.0
 
-.PHONY: run test test-slow lint bench clean-outputs
+.PHONY: run test test-slow lint bench bench-scale clean-outputs
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -38,8 +38,13 @@ test-slow: $(VENV)/.installed-dev
 lint: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check pipeline flows tests benchmarks
 
+# every figure beside its anchor, same run (<= 10 min): benchmarks/results.json + results.md
 bench: $(VENV)/.installed-dev
 	$(PY) -m benchmarks.run_all
+
+# adds 10,000 recordings end to end and the Dask comparison (opt-in: ~10 more minutes)
+bench-scale: $(VENV)/.installed-dev
+	$(PY) -m benchmarks.run_all --scale
 
 clean-outputs:
 	rm -rf data/processed/* models/* reports/* data/raw/synthetic

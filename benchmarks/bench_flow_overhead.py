@@ -1,15 +1,19 @@
-"""Prefect's per-task overhead next to the work of one preprocessing batch.
+"""Prefect's share of the preprocess flow's wall time at 1,000 recordings.
 
-Measures, in one run on the same machine:
+Same run, same 1,000 synthetic recordings, same batches, same ``flows.max_workers``
+threads:
 
-* the anchor: ingest + preprocess of one batch (``preprocess.batch_size`` synthetic
-  recordings) called directly, without Prefect;
-* a flow of ``--tasks`` empty tasks against the project's local Prefect server
-  (``flows.runtime.prefect_session``): per-task overhead = (flow time) / tasks.
+* **flow**: ``flows.preprocess.run_preprocess`` on the project's local Prefect server
+  (server started before the clock starts; its start-up is reported separately);
+* **direct**: the same pure batch work (``preprocess_batch.fn``: ingest, validate,
+  preprocess, Parquet writes) in a plain ``ThreadPoolExecutor``, plus the same
+  tensor build, without Prefect.
 
-The ratio overhead / batch time says how small the batch could be before Prefect
-dominates (the flows use one task per batch for that reason). Result JSON in
-``benchmarks/results/``. Run: ``python -m benchmarks.bench_flow_overhead``.
+Overhead share = (flow − direct) / flow: the part of the flow's wall time not spent
+in the pure functions (target ≤ 10 %). Both start from an empty output folder and
+the flow's cache is refreshed, so nothing is served from a previous run.
+
+Run: ``python -m benchmarks.bench_flow_overhead [--recordings N]``.
 """
 
 from __future__ import annotations
@@ -18,74 +22,96 @@ import argparse
 import json
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-RESULTS = Path(__file__).resolve().parent / "results"
+from benchmarks.common import Figure, synthetic_corpus
+
+TARGET_SHARE = 0.10
 
 
-def batch_seconds(n: int, repeats: int = 3) -> tuple[float, int]:
-    """Best-of time (s) to ingest-validate and preprocess ``n`` synthetic recordings; frames."""
-    from pipeline.config import Settings
-    from pipeline.ingest.sources import discover, ingest_items
-    from pipeline.preprocess.run import preprocess_recording
-    from pipeline.synth import write_corpus
+def _settings(out: Path) -> Any:
+    from pipeline.config import load_settings
 
-    settings = Settings()
-    with tempfile.TemporaryDirectory() as tmp:
-        write_corpus(tmp, subjects=max(1, n // 10), repetitions=1, seed=0)
-        items, _ = discover("canonical", tmp, settings.ingest)
-        items = items[:n]
-        best, frames = float("inf"), 0
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            recs, _ = ingest_items(items, settings.ingest)
-            frames = sum(len(preprocess_recording(r, settings.preprocess)[0]) for r in recs)
-            best = min(best, time.perf_counter() - t0)
-    return best, frames
+    return load_settings(overrides=[f'paths.processed_dir="{out}"'])
 
 
-def task_overhead_seconds(n_tasks: int) -> float:
-    """Per-task overhead (s) of a flow of ``n_tasks`` empty tasks on the local server."""
-    from flows.runtime import configure_environment, prefect_session
+def direct_seconds(raw: Path, out: Path) -> float:
+    """The flow's pure work without Prefect (same batches, same thread count), seconds."""
+    from flows.common import batched
+    from flows.preprocess import preprocess_batch
+    from pipeline.ingest.ledger import write_ledger
+    from pipeline.ingest.sources import discover
+    from pipeline.preprocess.batch import write_tensor_file
 
-    configure_environment(tempfile.mkdtemp(prefix="bench-prefect-"))
-    from prefect import flow, task
+    settings = _settings(out)
+    t0 = time.perf_counter()
+    items, early = discover("canonical", str(raw), settings.ingest)
+    dest = out / "direct"
+    angles = dest / "angles"
+    batches = list(batched(items, settings.preprocess.batch_size))
+    with ThreadPoolExecutor(settings.flows.max_workers) as pool:
+        results = list(pool.map(lambda b: preprocess_batch.fn(b, settings, str(angles)), batches))
+    rows = list(early) + [r for res in results for r in res["rows"]]
+    write_ledger(rows, dest / "recordings.parquet")
+    write_tensor_file(dest, settings)
+    return time.perf_counter() - t0
 
-    @task
-    def nothing(i: int) -> int:
-        return i
 
-    @flow
-    def many(n: int) -> int:
-        return sum(f.result() for f in [nothing.submit(i) for i in range(n)])
+def flow_seconds(raw: Path, out: Path) -> tuple[float, float, int]:
+    """(flow wall s, server start s, batches) of the Prefect flow on a fresh output folder."""
+    from flows.preprocess import run_preprocess
+    from flows.runtime import prefect_session
 
+    settings = _settings(out)
+    t0 = time.perf_counter()
     with prefect_session():
-        many(2)  # warm-up: first flow run registers the flow
-        t0 = time.perf_counter()
-        many(n_tasks)
-        return (time.perf_counter() - t0) / n_tasks
+        started = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        summary = run_preprocess(settings, str(raw), "canonical", processed_dir=str(out / "flow"))
+        wall = time.perf_counter() - t1
+    return wall, started, int(summary["n_batches"])
+
+
+def run(recordings: int = 1000) -> dict[str, Any]:
+    from flows.runtime import configure_environment
+
+    configure_environment()  # before prefect is imported
+    raw = synthetic_corpus(recordings)
+    with tempfile.TemporaryDirectory(prefix="bench-overhead-") as tmp:
+        out = Path(tmp)
+        direct = direct_seconds(raw, out)
+        flow, server, n_batches = flow_seconds(raw, out)
+    return {
+        "benchmark": "flow_overhead",
+        "recordings": recordings,
+        "batches": n_batches,
+        "flow_s": flow,
+        "direct_s": direct,
+        "server_start_s": server,
+        "overhead_share": (flow - direct) / flow,
+    }
+
+
+def figures(result: dict[str, Any]) -> list[Figure]:
+    share = result["overhead_share"]
+    return [Figure(
+        name="prefect_overhead_share_1000",
+        what=f"preprocess flow, {result['recordings']:,} recordings, {result['batches']} batch tasks",
+        value=result["flow_s"], unit="s",
+        anchor="the same pure batch work in a ThreadPoolExecutor, no Prefect", anchor_value=result["direct_s"],
+        ratio=share, ratio_meaning="(flow − direct) / flow: Prefect's share of the wall time",
+        target=f"<= {TARGET_SHARE:.0%}", met=share <= TARGET_SHARE,
+        note=f"local Prefect server start {result['server_start_s']:.1f} s, not in the flow time",
+    )]  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--batch", type=int, default=64, help="recordings per batch (preprocess.batch_size)")
-    parser.add_argument("--tasks", type=int, default=40, help="empty tasks in the overhead flow")
+    parser.add_argument("--recordings", type=int, default=1000)
     args = parser.parse_args(argv)
-    batch_s, frames = batch_seconds(args.batch)
-    per_task = task_overhead_seconds(args.tasks)
-    result = {
-        "benchmark": "flow_overhead",
-        "batch_recordings": args.batch,
-        "batch_frames": frames,
-        "batch_seconds": round(batch_s, 4),
-        "prefect_seconds_per_task": round(per_task, 4),
-        "overhead_fraction_of_batch": round(per_task / batch_s, 4),
-        "recordings_per_task_for_10pct_overhead": int(round(10 * per_task / (batch_s / args.batch))),
-    }
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / f"flow_overhead-{time.strftime('%Y%m%dT%H%M%S')}.json"
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    result = run(args.recordings)
     print(json.dumps(result, indent=2))
     return result
 

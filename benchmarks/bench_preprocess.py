@@ -163,7 +163,20 @@ def run(synthetic: bool = False, limit: int | None = None, repeats: int = 3) -> 
             raw = nao_angle_array(res.positions, res.valid, clamp=False)
             np.clip(smooth_angles(fill_from_nearest(raw), s).astype(np.float32), lo, hi)
 
+    def bare_primitives() -> None:
+        # the same numpy/scipy primitives called bare: one SciPy spline through all 75
+        # coordinates and one Savitzky-Golay pass over 24 columns per recording
+        from scipy.interpolate import CubicSpline
+        from scipy.signal import savgol_filter
+
+        for r, res in zip(recs, resampled, strict=True):
+            k = np.nan_to_num(r.positions.reshape(r.time_s.shape[0], -1))
+            y = CubicSpline(r.time_s, k, axis=0)(res.time_s)
+            if res.n_frames >= s.savgol_window:
+                savgol_filter(y[:, :24], s.savgol_window, s.savgol_order, axis=0, mode="interp")
+
     seconds = {
+        "bare_primitives": _best_of(bare_primitives, repeats),
         "resample": _best_of(
             lambda: [
                 resample_recording(r, s.sample_rate_hz, s.inferred, s.max_gap_s) for r in recs
@@ -201,6 +214,23 @@ def run(synthetic: bool = False, limit: int | None = None, repeats: int = 3) -> 
             "scipy": scipy.__version__,
         },
     }
+
+
+def figures(result: dict[str, Any]) -> list[Any]:
+    """The ``make bench`` figure: spline + map + smooth beside the bare primitives."""
+    from benchmarks.common import Figure
+
+    fps = result["frames_per_s"]
+    return [Figure(
+        name="spline_map_smooth_vs_bare_primitives",
+        what=f"resample + map + smooth + clamp, {result['n_recordings']} recordings ({result['input']}), 1 core",
+        value=fps["spline_map_smooth"], unit="frames/s",
+        anchor="SciPy CubicSpline (75 coords) + savgol_filter (24 cols) per recording, bare",
+        anchor_value=fps["bare_primitives"], anchor_unit="frames/s",
+        ratio=fps["spline_map_smooth"] / fps["bare_primitives"],
+        ratio_meaning="our frames/s / bare primitives' frames/s (1 = no overhead beyond them)",
+        target=f">= {TARGET_FRAMES_PER_S:,} frames/s", met=bool(result["meets_target"]),
+    )]  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

@@ -132,7 +132,7 @@ def pinocchio_loop(
     return out
 
 
-def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0) -> dict[str, Any]:
+def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn: bool = True) -> dict[str, Any]:
     """Run the benchmark and return its results (also written as JSON)."""
     q = random_configurations(frames)
     res: dict[str, Any] = {
@@ -172,10 +172,11 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0) -> d
     else:
         res["com_pinocchio_loop"] = {"skipped": f"URDF not found at {URDF_PATH}"}
 
-    for name, df in (
+    inputs = () if not abtn else (
         ("abtn_designed_flat_mode", designed_motions(frames)),
         ("abtn_random_configurations", pd.DataFrame(q, columns=list(NAO_JOINTS))),
-    ):
+    )
+    for name, df in inputs:
         holder: dict[str, Any] = {}
 
         def once(df: pd.DataFrame = df, holder: dict[str, Any] = holder) -> None:
@@ -190,7 +191,8 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0) -> d
             **stability_summary(report),
         }  # fmt: skip
     res["target_abtn_frames_per_s"] = TARGET_ABTN_FRAMES_PER_S
-    with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})
+    if abtn:
+        with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
     res["path"] = str(write_json_atomic(RESULTS_DIR / f"robot-{stamp}.json", res))
     return res
@@ -209,3 +211,24 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+def figures(result: dict[str, Any]) -> list[Any]:
+    """The ``make bench`` figure: vectorised whole-body CoM beside a Pinocchio loop."""
+    from benchmarks.common import Figure
+
+    loop = result.get("com_pinocchio_loop", {})
+    if "frames_per_s" not in loop:
+        return []
+    note = f"Pinocchio loop timed on {loop['frames_timed']:,} frames" + (
+        ", extrapolated" if loop["extrapolated_from_subset"] else ""
+    ) + f"; max |ΔCoM| {loop['max_abs_difference_m']:.1e} m"
+    return [Figure(
+        name="com_vs_pinocchio_loop",
+        what=f"whole_body_com, {result['frames']:,} random V5 configurations",
+        value=result["com_vectorised"]["frames_per_s"], unit="frames/s",
+        anchor="pinocchio.centerOfMass in a Python loop (V5.0 URDF)",
+        anchor_value=loop["frames_per_s"], anchor_unit="frames/s",
+        ratio=result["speedup_vectorised_over_pinocchio_loop"],
+        ratio_meaning="Pinocchio loop time / our time (> 1: faster)", note=note,
+    )]  # fmt: skip

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
+import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -29,6 +31,7 @@ def task_runner_for(settings: Settings) -> Any:
     from pipeline.errors import ConfigError
 
     if settings.flows.task_runner == "dask":
+        dask_logs_to_file()
         try:
             from prefect_dask import DaskTaskRunner
         except ImportError:  # pragma: no cover - depends on the install
@@ -43,11 +46,47 @@ def task_runner_for(settings: Settings) -> Any:
                 "threads_per_worker": 1,
                 "processes": True,
                 "dashboard_address": None,
+                "silence_logs": False,  # their INFO lines go to the run log (dask_logs_to_file)
             }
         )
     from prefect.task_runners import ThreadPoolTaskRunner
 
     return ThreadPoolTaskRunner(max_workers=settings.flows.max_workers)
+
+
+#: Loggers of the Dask stack whose INFO lines go to the run log instead of the console.
+_DASK_LOGGERS = ("distributed", "dask", "bokeh", "tornado")
+
+
+def dask_logs_to_file() -> Path:
+    """Send distributed's logs to the run log (:func:`log_path`), not the console.
+
+    Sets dask's ``logging`` configuration through the environment (``DASK_LOGGING``)
+    before ``distributed`` is imported, so the scheduler and the worker processes a
+    ``LocalCluster`` spawns (they inherit the environment) log there too; a
+    ``distributed`` already imported is re-pointed directly. Warnings and errors go
+    to the same file; a failing task still raises in the flow.
+
+    Returns
+    -------
+    Path
+        The log file.
+    """
+    path = log_path().resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    config = {
+        "version": 1,
+        "disable_existing_loggers": False,
+        "formatters": {"plain": {"format": "%(asctime)s %(name)s %(levelname)s %(message)s"}},
+        "handlers": {"file": {"class": "logging.FileHandler", "filename": str(path), "formatter": "plain"}},
+        "loggers": {n: {"level": "INFO", "handlers": ["file"], "propagate": False} for n in _DASK_LOGGERS},
+    }
+    os.environ["DASK_LOGGING"] = repr(config)
+    if "distributed" in sys.modules:
+        import logging.config
+
+        logging.config.dictConfig(config)
+    return path
 
 
 def batched(items: Sequence[T], size: int) -> Iterator[list[T]]:
@@ -79,23 +118,98 @@ def stable_hash(*parts: Any) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
-class Progress:
-    """Plain progress lines on stdout (Prefect's own loggers are kept at WARNING)."""
+#: Environment variable naming the run log (default ``$PREFECT_HOME/run.log``, i.e.
+#: ``.prefect/run.log``): per-fit and per-batch lines and distributed's INFO logs.
+LOG_ENV = "KINECT_NAO_LOG"
 
-    def __init__(self, stage: str, total: int | None = None) -> None:
+
+def log_path() -> Path:
+    """The run log file (per-fit lines, per-batch lines, Dask's INFO logs)."""
+    default = Path(os.environ.get("PREFECT_HOME", ".prefect")) / "run.log"
+    return Path(os.environ.get(LOG_ENV) or default)
+
+
+def run_logger() -> logging.Logger:
+    """The ``kinect_nao.run`` logger, writing to :func:`log_path` only (never the console)."""
+    logger = logging.getLogger("kinect_nao.run")
+    path = log_path()
+    if not any(getattr(h, "baseFilename", None) == str(path.resolve()) for h in logger.handlers):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handler = logging.FileHandler(path, encoding="utf-8")
+        handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s %(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+    return logger
+
+
+def log_only(message: str) -> None:
+    """Write one line to the run log, not the console (e.g. a fit's epoch line)."""
+    run_logger().info(message)
+
+
+def _duration(seconds: float) -> str:
+    seconds = max(0.0, seconds)
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    m, s = divmod(int(round(seconds)), 60)
+    return f"{m} min {s:02d} s" if m < 60 else f"{m // 60} h {m % 60:02d} min"
+
+
+class Progress:
+    """One overall progress line per stage: counts, elapsed time and an ETA.
+
+    On a terminal the line is rewritten in place; otherwise (``make``, a pipe, CI) a
+    line is printed at the first step, then at most every ``every_s`` seconds, and
+    at the end. Every step also goes to the run log (:func:`log_only`).
+
+    Parameters
+    ----------
+    stage : str
+        E.g. ``"preprocess"``.
+    total : int, optional
+        Steps expected (no ETA without it).
+    unit : str
+        What a step is (``"batches"``, ``"fits"``).
+    every_s : float
+        Minimum seconds between two printed lines when not on a terminal.
+    """
+
+    def __init__(self, stage: str, total: int | None = None, unit: str = "", every_s: float = 10.0) -> None:
         self.stage = stage
         self.total = total
+        self.unit = unit
+        self.every_s = every_s
         self.done = 0
         _note_progress(self)
         self.t0 = time.monotonic()
+        self._last_print = -float("inf")
+        self._tty = sys.stdout.isatty()
 
-    def step(self, n: int = 1, note: str = "") -> None:
-        self.done += n
-        _note_progress(self)
+    def line(self, note: str = "") -> str:
+        """The progress line for the current count."""
         elapsed = time.monotonic() - self.t0
         of = f"/{self.total}" if self.total else ""
+        unit = f" {self.unit}" if self.unit else ""
+        eta = ""
+        if self.total and 0 < self.done < self.total:
+            eta = f", ETA {_duration(elapsed / self.done * (self.total - self.done))}"
         extra = f" {note}" if note else ""
-        say(f"[{self.stage}] {self.done}{of} ({elapsed:.1f} s){extra}")
+        return f"[{self.stage}] {self.done}{of}{unit} ({_duration(elapsed)} elapsed{eta}){extra}"
+
+    def step(self, n: int = 1, note: str = "") -> None:
+        """Count ``n`` finished steps and show the line (throttled)."""
+        self.done += n
+        _note_progress(self)
+        text = self.line(note)
+        log_only(text)
+        finished = self.total is not None and self.done >= self.total
+        now = time.monotonic()
+        if self._tty:
+            print("\r\033[K" + text, end="\n" if finished else "", file=sys.stdout, flush=True)
+        elif finished or self.done == n or now - self._last_print >= self.every_s:
+            say(text)
+            self._last_print = now
 
 
 def _note_progress(progress: Progress) -> None:
@@ -106,6 +220,8 @@ def _note_progress(progress: Progress) -> None:
 
 
 def say(message: str) -> None:
-    """Print one progress line and flush (so it shows under `make`)."""
+    """Print one progress line and flush (so it shows under `make`); also logged."""
     print(message, file=sys.stdout, flush=True)
+    log_only(message)
+
 

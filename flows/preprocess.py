@@ -131,7 +131,7 @@ def preprocess_flow(
     write_items(items, out / ITEMS_FILE)
     batches = list(batched(items, settings.preprocess.batch_size))
     say(f"[preprocess] {dataset}: {len(items)} recordings from {raw_dir} in {len(batches)} batches")
-    progress = Progress("preprocess", total=len(batches))
+    progress = Progress("preprocess", total=len(batches), unit="batches")
     futures = [preprocess_batch.submit(b, settings, str(angles_dir)) for b in batches]
     rows: list[dict] = list(early_rows)
     parts: set[str] = set()

@@ -13,7 +13,7 @@ from typing import Any
 
 from prefect import flow, task
 
-from flows.common import say, task_runner_for
+from flows.common import Progress, say, task_runner_for
 from pipeline import layout
 from pipeline.config import Settings, write_effective_config
 from pipeline.errors import DataContractError
@@ -39,6 +39,42 @@ def evaluate_task(processed_dir: str, settings: Settings, out_dir: str, dataset:
 
     ds, populations = recognition_inputs(processed_dir, settings)
     return evaluate_methods(ds, settings, out_dir, dataset, progress=say, populations=populations)
+
+
+@task(name="fit-job")
+def fit_job_task(job: Any) -> list[dict]:
+    """One cell of the evaluation grid (``pipeline.recognition.grid.FitJob``): its metric rows."""
+    from pipeline.recognition.grid import run_fit_job
+
+    return run_fit_job(job)
+
+
+def run_fit_jobs(jobs: list, stage: str = "train") -> list[dict]:
+    """Submit every grid job as a task of the running flow; one overall progress line.
+
+    The jobs are independent (contract C4), so the flow's task runner spreads them:
+    threads by default, Dask workers with ``flows.task_runner = "dask"``. Rows come
+    back in job order whatever order the fits finish in, so the metric files are
+    identical across runners. Per-fit lines go to the run log (``FitJob.progress``).
+
+    Parameters
+    ----------
+    jobs : list of FitJob
+    stage : str
+        The progress line's label.
+
+    Returns
+    -------
+    list of dict
+        The metric rows of every job (``run_fit_job``), in job order.
+    """
+    futures = [fit_job_task.submit(job) for job in jobs]
+    progress = Progress(stage, total=len(jobs), unit="fits")
+    rows: list[dict] = []
+    for fut in futures:
+        rows.extend(fut.result())
+        progress.step()
+    return rows
 
 
 @task(name="train-final-models")
