@@ -103,21 +103,46 @@ def smooth_angles(
     settings : PreprocessSettings
         ``savgol_window``, ``savgol_order``, ``short_rule``.
     wrap : bool
-        Wrap the circular columns back into (−π, π] (default). ``False`` keeps them
-        continuous (after :func:`continuous_angles`, the clamp to the joint limits
-        follows; wrapping first would turn an angle leaving its range past ±π into a
-        jump across the whole range).
+        Unwrap the circular columns first and wrap them back into (−π, π] after
+        (default). ``False``: the input is already continuous (:func:`continuous_angles`)
+        and is smoothed as is; the clamp to the joint limits follows (wrapping first
+        would turn an angle leaving its range past ±π into a jump across the range).
 
     Returns
     -------
     ndarray, shape (n, 24), radians
     """
     x = angles.copy()
-    x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
+    if wrap:
+        x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
     x = savgol_smooth(x, settings.savgol_window, settings.savgol_order, settings.short_rule)
     if wrap:
         x[:, _CIRCULAR] = wrap_angle(x[:, _CIRCULAR])
     return x
+
+
+def unwrap_where(angles: np.ndarray, well: np.ndarray | None = None) -> np.ndarray:
+    """``numpy.unwrap`` along frames, correcting only the steps between ``well`` frames.
+
+    Parameters
+    ----------
+    angles : ndarray, shape (n, k), radians
+    well : ndarray, shape (n, k), bool, optional
+        Frames where the angle is well-conditioned (default: all).
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+    """
+    x = np.asarray(angles, dtype=np.float64)
+    if x.shape[0] < 2:
+        return x.copy()
+    turns = np.round(np.diff(x, axis=0) / (2.0 * np.pi))
+    if well is not None:
+        turns = np.where(well[1:] & well[:-1], turns, 0.0)
+    out = x.copy()
+    out[1:] -= 2.0 * np.pi * np.cumsum(turns, axis=0)
+    return out
 
 
 def continuous_angles(
@@ -125,7 +150,10 @@ def continuous_angles(
 ) -> np.ndarray:
     """Sequence-level continuity of mapped angles (docs/PREPROCESS.md, "Continuity").
 
-    1. Unwrap the circular columns (no ±π wrap-around).
+    1. Unwrap the circular columns (no ±π wrap-around), but only across steps between
+       two well-conditioned frames: a jump of ~π through a singular pose (a raised arm
+       passing the shoulder axis flips ShoulderPitch from +π/2 to −π/2) is a branch
+       flip, not a wrap, and is bridged by step 2 within the joint range instead.
     2. Where an angle is ill-conditioned (:func:`~pipeline.preprocess.mapping.mapping_conditioning`
        between ``continuity_low`` and ``continuity_high``), blend it towards its last
        well-conditioned value (:func:`~pipeline.preprocess.holds.blend_towards_held`);
@@ -145,7 +173,12 @@ def continuous_angles(
     ndarray, shape (n, 24), radians (circular columns continuous, not wrapped)
     """
     x = angles.copy()
-    x[:, _CIRCULAR] = np.unwrap(x[:, _CIRCULAR], axis=0)
+    well = (
+        None
+        if conditioning is None
+        else np.nan_to_num(conditioning, nan=1.0) >= settings.continuity_low
+    )
+    x[:, _CIRCULAR] = unwrap_where(x[:, _CIRCULAR], None if well is None else well[:, _CIRCULAR])
     if conditioning is not None:
         w = conditioning_weight(conditioning, settings.continuity_low, settings.continuity_high)
         # An angle never well-conditioned in the recording (a straight arm throughout)
