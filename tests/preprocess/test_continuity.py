@@ -48,3 +48,14 @@ def test_arms_along_the_shoulder_axis_keep_shoulder_pitch_steady() -> None:
         step_on = np.abs(np.diff(on[f"{side}ShoulderPitch"].to_numpy(np.float64))).max()
         step_off = np.abs(np.diff(off[f"{side}ShoulderPitch"].to_numpy(np.float64))).max()
         assert step_on < 8.26797 / 30 and step_on < 0.5 * step_off, (side, step_on, step_off)
+
+
+def test_unwrap_only_between_well_conditioned_frames() -> None:
+    from pipeline.preprocess.run import unwrap_where
+
+    x = np.array([[3.0], [-3.1], [1.7], [-1.5]])  # a true wrap, then a singular flip
+    well = np.array([[True], [True], [True], [False]])
+    out = unwrap_where(x, well)
+    assert np.isclose(out[1, 0], -3.1 + 2 * np.pi)  # wrap corrected
+    assert np.isclose(out[3, 0] - out[2, 0], -1.5 - 1.7)  # flip kept (bridged later)
+    assert np.allclose(unwrap_where(x), np.unwrap(x, axis=0))
