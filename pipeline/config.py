@@ -388,6 +388,9 @@ class CNNPlusSettings(_Section):
     learning_rate: float = Field(3e-3, gt=0, lt=1)
     #: Early stopping patience on the validation part, epochs (0 = off).
     patience: int = Field(30, ge=0)
+    #: Hold out validation subjects for early stopping / checkpoint (false: train on all
+    #: training subjects for ``epochs``; the epoch of lowest training loss is kept).
+    use_validation: bool = True
     weight_decay: float = Field(1e-2, ge=0)
     label_smoothing: float = Field(0.1, ge=0, lt=1)
     dropout: float = Field(0.3, ge=0, lt=1)

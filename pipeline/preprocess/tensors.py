@@ -245,6 +245,24 @@ def skeleton_columns() -> list[str]:
     return [f"{j}_{a}" for j in KINECT_V2_JOINTS for a in ("x", "y", "z")]
 
 
+def _check_inputs(frames_df: pd.DataFrame, s: TensorSettings) -> None:
+    if s.pad_mode not in PAD_MODES or s.long_rule not in LONG_RULES:
+        raise ValueError(f"bad pad_mode {s.pad_mode!r} or long_rule {s.long_rule!r}")
+    missing = [c for c in ["recording_id", "frame", *NAO_JOINTS] if c not in frames_df.columns]
+    if missing:
+        raise DataContractError(f"angle frames lack columns {missing}")
+
+
+def _padded_positions(
+    skeleton_df: pd.DataFrame | None, ids: list[str], s: TensorSettings
+) -> np.ndarray | None:
+    """(n, frames, 25, 3) positions padded like the angles, or None without a skeleton."""
+    if skeleton_df is None:
+        return None
+    pos, _, length, _ = _pad_long(_split_recordings(skeleton_df, skeleton_columns(), ids), s)
+    return pos.reshape(len(ids), length, len(KINECT_V2_JOINTS), 3)
+
+
 def build_tensors(
     frames_df: pd.DataFrame,
     labels: Mapping[str, str],
@@ -258,19 +276,16 @@ def build_tensors(
     Parameters
     ----------
     frames_df : pandas.DataFrame
-        Angle frames (``recording_id``, ``frame`` and the 24 NAO joints), e.g.
-        :func:`~pipeline.preprocess.store.read_angles`.
-    labels : mapping
-        recording_id → class name; recordings absent here (or with "") are left out.
-    groups : mapping
-        recording_id → subject id (every labelled recording needs one).
+        Angle frames (``recording_id``, ``frame``, the 24 NAO joints; ``read_angles``).
+    labels, groups : mapping
+        recording_id → class name ("" or absent: left out); → subject id (required).
     settings : TensorSettings, optional
         ``pad_length``, ``pad_mode``, ``long_rule``, ``feature_set``.
     classes : sequence of str, optional
         Class order (default: sorted labels).
     skeleton_df : pandas.DataFrame, optional
-        Resampled positions, one row per angle frame (``recording_id``, ``frame``,
-        :func:`skeleton_columns`; the skeleton store of contract C1). Kept as raw material.
+        Resampled positions per angle frame (``recording_id``, ``frame``,
+        :func:`skeleton_columns`: the C1 skeleton store), kept as raw material.
 
     Returns
     -------
@@ -280,24 +295,16 @@ def build_tensors(
     Raises
     ------
     DataContractError
-        Missing angle columns, no labelled recording in the table, a labelled
-        recording without a group, a label outside ``classes``, or a feature set
-        needing positions without ``skeleton_df``.
+        Missing angle columns, no labelled recording, a labelled recording without a
+        group, a label outside ``classes``, or positions needed without ``skeleton_df``.
     """
     s = settings or TensorSettings()
-    if s.pad_mode not in PAD_MODES or s.long_rule not in LONG_RULES:
-        raise ValueError(f"bad pad_mode {s.pad_mode!r} or long_rule {s.long_rule!r}")
-    missing = [c for c in ["recording_id", "frame", *NAO_JOINTS] if c not in frames_df.columns]
-    if missing:
-        raise DataContractError(f"angle frames lack columns {missing}")
+    _check_inputs(frames_df, s)
     ids, class_list = _labelled_ids(frames_df, labels, groups, classes)
     angles, lengths, length, n_long = _pad_long(
         _split_recordings(frames_df, list(NAO_JOINTS), ids), s
     )
-    positions = None
-    if skeleton_df is not None:
-        pos, _, _, _ = _pad_long(_split_recordings(skeleton_df, skeleton_columns(), ids), s)
-        positions = pos.reshape(len(ids), length, len(KINECT_V2_JOINTS), 3)
+    positions = _padded_positions(skeleton_df, ids, s)
     index = {c: i for i, c in enumerate(class_list)}
     ds = TensorDataset(
         X=angles[:, :, :0],

@@ -32,6 +32,7 @@ from pipeline.recognition.grid import (
     evaluation_plan,
     feature_data,
     fit_on_split,
+    method_timings,
     predict_indices,
     proba_in_dataset_order,
     run_fit_job,
@@ -45,7 +46,7 @@ from pipeline.recognition.splits import make_split
 
 __all__ = [
     "FitJob", "collect_results", "evaluate_methods", "evaluation_jobs", "evaluation_plan",
-    "fit_on_split", "predict_dataset", "predict_indices", "proba_in_dataset_order",
+    "fit_on_split", "method_timings", "predict_dataset", "predict_indices", "proba_in_dataset_order",
     "run_fit_job", "summarise_runs", "train_final_models", "write_csv_atomic", "write_metric_files",
 ]  # fmt: skip
 

@@ -75,7 +75,8 @@ def fit_on_split(
     **overrides: Any,
 ) -> tuple[MotionClassifier, float]:
     """Fit one method on a split: with its validation part when the method uses one
-    (``MethodSpec.uses_validation``), else on training + validation.
+    (``MethodSpec.uses_validation``, and its settings section's ``use_validation`` is not
+    false), else on training + validation.
 
     Returns
     -------
@@ -86,7 +87,8 @@ def fit_on_split(
     model = make_classifier(method, settings, seed, progress=progress, **overrides)
     labels = data.labels
     tr, va = split.train, split.val
-    if not ESTIMATORS[method].uses_validation:
+    section = getattr(settings, method, None)
+    if not (ESTIMATORS[method].uses_validation and getattr(section, "use_validation", True)):
         tr, va = np.sort(np.concatenate([tr, va])), va[:0]
     has_val = len(va) > 0
     t0 = time.perf_counter()
@@ -321,3 +323,29 @@ def write_metric_files(
         "confusion": write_json_atomic(out / layout.CONFUSION_FILE, confusion_payload(rows, dataset, classes)),
     }  # fmt: skip
     return {k: str(v) for k, v in files.items()}
+
+
+def method_timings(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per dataset, method and feature set: median fit time (s) and batch-1 latency (ms).
+
+    Parameters
+    ----------
+    runs : DataFrame
+        ``runs.csv`` (:func:`collect_results`), with ``fit_seconds`` and ``latency_ms``.
+
+    Returns
+    -------
+    DataFrame
+        ``dataset, method, feature_set, n_runs, fit_seconds_median, latency_ms_median``.
+    """
+    df = runs.copy()
+    if "feature_set" not in df:
+        df["feature_set"] = "paper14"
+    if "latency_ms" not in df:
+        df["latency_ms"] = np.nan
+    g = df.groupby(["dataset", "method", "feature_set"], sort=False)
+    return g.agg(
+        n_runs=("fit_seconds", "size"),
+        fit_seconds_median=("fit_seconds", "median"),
+        latency_ms_median=("latency_ms", "median"),
+    ).reset_index()

@@ -347,6 +347,38 @@ def _train_epoch(
     return sum_loss / len(order), n_correct / len(order)
 
 
+def _to_device(X: np.ndarray | None, y: np.ndarray | None, dev: torch.device) -> tuple | None:
+    """(X, y) as tensors on ``dev``; None for an absent or empty set."""
+    if X is None or len(X) == 0:
+        return None
+    return (torch.from_numpy(np.ascontiguousarray(X, dtype=np.float32)).to(dev),
+            torch.from_numpy(np.asarray(y, dtype=np.int64)).to(dev))  # fmt: skip
+
+
+def _log_epoch(
+    result: TrainingResult, record: EpochRecord, stop: bool, callbacks: Sequence[EpochCallback]
+) -> bool:
+    """Append the record (``stop=1.0`` on early stopping), call the callbacks; True = stop."""
+    if stop:
+        record["stop"] = 1.0
+    result.history.append(record)
+    for cb in callbacks:
+        cb(record)
+    result.epochs_run, result.stopped_early = int(record["epoch"]), stop
+    return stop
+
+
+def _epoch_record(
+    model: nn.Module, epoch: int, loss: float, acc: float, val: tuple | None
+) -> EpochRecord:
+    """One epoch's history record (validation figures NaN without a validation set)."""
+    record: EpochRecord = {"epoch": float(epoch), "loss": loss, "accuracy": acc,
+                           "val_loss": float("nan"), "val_accuracy": float("nan")}  # fmt: skip
+    if val is not None:
+        record["val_loss"], record["val_accuracy"] = evaluate_network(model, *val)
+    return record
+
+
 def train_network(
     model: nn.Module,
     X: np.ndarray,
@@ -365,29 +397,23 @@ def train_network(
     Parameters
     ----------
     model : nn.Module
-        Maps (batch, frames, features) float32 to (batch, n_classes) logits, weights
-        initialised under the same ``seed``.
-    X : ndarray, shape (n, frames, features), float32
-    y : ndarray of int64, shape (n,), class indices in ``[0, n_classes)``
+        (batch, frames, features) float32 → (batch, n_classes) logits, seeded weights.
+    X, y : ndarray (n, frames, features) float32; int64 class indices (n,)
     X_val, y_val : optional
-        Validation set, already in the network's input form (labels -1 = class
-        unseen in training: always wrong).
+        Validation set in the network's input form (label -1 = unseen class: wrong).
     recipe : Recipe, optional
-        Epochs, batch size, optimiser, schedule, weight decay, patience (default: the paper's).
+        Epochs, batch, optimiser, schedule, weight decay, patience (default: the paper's).
     batch_fn : callable(indices) -> (X_batch, y_batch), optional
         Builds each training batch (augmentation); default ``X[idx], y[idx]``.
     device : {"auto", "cpu", "cuda"} or torch.device
-    seed : int
-        Seeds the mini-batch order and dropout.
-    callbacks : sequence of callable(EpochRecord)
-        Called after every epoch; the last record carries ``stop=1.0`` on early stopping.
+    seed : int (seeds the mini-batch order and dropout)
+    callbacks : sequence of callable(EpochRecord), after every epoch (``stop=1.0`` at an early stop)
 
     Returns
     -------
     TrainingResult
     """
-    r = recipe or Recipe()
-    t0 = time.perf_counter()
+    r, t0 = recipe or Recipe(), time.perf_counter()
     dev = device if isinstance(device, torch.device) else resolve_device(device)
     seed_everything(seed)
     model.to(dev)
@@ -395,10 +421,7 @@ def train_network(
     sched = make_schedule(opt, r.schedule, r.epochs)
     loss_fn = nn.CrossEntropyLoss(label_smoothing=r.label_smoothing)
     batch_fn = batch_fn or (lambda idx: (X[idx], y[idx]))
-    val = None
-    if X_val is not None and len(X_val) > 0:
-        val = (torch.from_numpy(np.ascontiguousarray(X_val, dtype=np.float32)).to(dev),
-               torch.from_numpy(np.asarray(y_val, dtype=np.int64)).to(dev))  # fmt: skip
+    val = _to_device(X_val, y_val, dev)
     gen = torch.Generator().manual_seed(seed)
     result, best = TrainingResult(seed=seed, device=str(dev)), _Checkpoint()
     for epoch in range(1, r.epochs + 1):
@@ -406,20 +429,10 @@ def train_network(
         order = torch.randperm(len(X), generator=gen).numpy()
         loss, acc = _train_epoch(model, opt, loss_fn, order, r.batch_size, batch_fn, dev)
         sched.step()
-        record: EpochRecord = {"epoch": float(epoch), "loss": loss, "accuracy": acc,
-                               "val_loss": float("nan"), "val_accuracy": float("nan")}  # fmt: skip
-        if val is not None:
-            record["val_loss"], record["val_accuracy"] = evaluate_network(model, *val)
+        record = _epoch_record(model, epoch, loss, acc, val)
         best.update(model, record, epoch)
         record["seconds"] = time.perf_counter() - te
-        stop = r.patience > 0 and best.since >= r.patience and epoch < r.epochs
-        if stop:
-            record["stop"] = 1.0
-        result.history.append(record)
-        for cb in callbacks:
-            cb(record)
-        result.epochs_run, result.stopped_early = epoch, stop
-        if stop:
+        if _log_epoch(result, record, best.since >= r.patience > 0 and epoch < r.epochs, callbacks):
             break
     if best.state is not None:
         model.load_state_dict(best.state)

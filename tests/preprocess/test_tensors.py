@@ -117,3 +117,37 @@ def test_labels_and_groups_from_ledger() -> None:
                            "label": ["x", "y", ""], "subject": ["s1", "s2", "s3"]})  # fmt: skip
     labels, groups = labels_and_groups_from_ledger(ledger)
     assert labels == {"a": "x"} and groups == {"a": "s1"}
+
+
+def _skeleton_frames(lengths: dict[str, int], seed: int = 0) -> pd.DataFrame:
+    from pipeline.preprocess.tensors import skeleton_columns
+
+    rng = np.random.default_rng(seed)
+    parts = []
+    for r, n in lengths.items():
+        df = pd.DataFrame(rng.normal(size=(n, 75)).astype(np.float32), columns=skeleton_columns())
+        df.insert(0, "frame", np.arange(n, dtype=np.int32))
+        df.insert(0, "recording_id", r)
+        parts.append(df)
+    return pd.concat(parts[::-1], ignore_index=True)
+
+
+def test_tensors_keep_raw_material_for_any_feature_set(tmp_path: Path) -> None:
+    from pipeline.preprocess.tensors import with_feature_set
+
+    lengths = {"a": 5, "b": 9, "c": 12}
+    frames = corpus(lengths)
+    labels, groups = {r: "m" for r in lengths}, {r: "s" for r in lengths}
+    s = TensorSettings(pad_length=10)
+    ds = build_tensors(frames, labels, groups, s, skeleton_df=_skeleton_frames(lengths))
+    assert ds.angles.shape == (3, 10, len(NAO_JOINTS)) and ds.positions.shape == (3, 10, 25, 3)
+    assert ds.feature_set == "paper14" and ds.X.shape == (3, 10, 14)
+    save_tensors(ds, tmp_path / "t.npz")
+    back = load_tensors(tmp_path / "t.npz")
+    assert_allclose(back.positions, ds.positions)
+    pos = with_feature_set(back, "positions+vel")
+    assert pos.X.shape == (3, 10, 120) and pos.feature_names[0] == "SpineBase_x"
+    assert (pos.X[0, 5:] == 0).all() and np.isfinite(pos.X).all()
+    assert_allclose(with_feature_set(pos, "paper14").X, ds.X)
+    with pytest.raises(DataContractError, match="positions"):
+        with_feature_set(build_tensors(frames, labels, groups, s), "positions")

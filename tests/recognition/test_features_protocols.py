@@ -114,3 +114,13 @@ def test_grid_jobs_are_independent_and_complete(tiny) -> None:
     assert (runs["latency_ms"] > 0).all() and (runs["fit_seconds"] > 0).all()
     assert runs.groupby(["split", "fold"])["n_test"].nunique().eq(1).all()
     assert KINECT_V2_JOINTS  # the skeleton vocabulary the features read
+
+
+def test_method_timings_table() -> None:
+    from pipeline.recognition.evaluation import method_timings
+
+    runs = pd.DataFrame({"dataset": "d", "method": ["a", "a", "b"], "feature_set": "paper14",
+                         "fit_seconds": [1.0, 3.0, 2.0], "latency_ms": [4.0, 6.0, 1.0]})
+    t = method_timings(runs).set_index("method")
+    assert t.loc["a", "fit_seconds_median"] == 2.0 and t.loc["a", "latency_ms_median"] == 5.0
+    assert t.loc["b", "n_runs"] == 1
