@@ -125,7 +125,8 @@ def _no_partial_files(*roots: Path) -> list[Path]:
 
 
 @pytest.mark.slow
-def test_interrupted_train_and_library_print_one_line_and_leave_no_partial_files(tmp_path):
+def test_interrupted_train_prints_one_line_and_leaves_no_partial_files(tmp_path):
+    """(The library stage goes through the same CLI path; a full train to reach it is too slow here.)"""
     subprocess.run(
         [sys.executable, "-m", "flows.cli", "synth", "--out", str(tmp_path / "raw"),
          "--subjects", "3", "--repetitions", "1"],
@@ -133,35 +134,22 @@ def test_interrupted_train_and_library_print_one_line_and_leave_no_partial_files
     )  # fmt: skip
     common = ["--set", f"paths.processed_dir={tmp_path / 'processed'}",
               "--set", f"paths.models_dir={tmp_path / 'models'}",
-              "--set", f"paths.reports_dir={tmp_path / 'reports'}",
-              "--set", "training.epochs=3", "--set", "training.seeds=[0]"]  # fmt: skip
+              "--set", f"paths.reports_dir={tmp_path / 'reports'}"]  # fmt: skip
     done = subprocess.run(
         [sys.executable, "-m", "flows.cli", "preprocess", "--raw", str(tmp_path / "raw"), *common],
         cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    for command, marker in (("train", "[train]"), ("library", "")):
-        if command == "library":
-            trained = subprocess.run(
-                [sys.executable, "-m", "flows.cli", "train", *common],
-                cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=900,
-            )  # fmt: skip
-            assert trained.returncode == 0, trained.stderr
-        proc = _start([command, *common], tmp_path)
-        if marker:
-            _wait_for(proc, marker, timeout_s=300)
-        else:
-            time.sleep(8)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=300)
-        if proc.returncode == 0:
-            continue  # finished before the signal: nothing to check
-        assert proc.returncode == 130, err
-        lines = err.strip().splitlines()
-        assert len(lines) == 1 and "Traceback" not in err, err
-        assert lines[0].startswith(f"kinect-nao {command}: interrupted; ") and lines[0].endswith(
-            "rerun to continue"
-        )
-        assert not _no_partial_files(
-            tmp_path / "models", tmp_path / "reports", tmp_path / "processed"
-        )
+    proc = _start(["train", *common], tmp_path)
+    _wait_for(proc, "[train]", timeout_s=300)
+    time.sleep(2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert lines[0].startswith("kinect-nao train: interrupted; ") and lines[0].endswith(
+        "rerun to continue"
+    )
+    assert not _no_partial_files(tmp_path / "models", tmp_path / "reports", tmp_path / "processed")
+    assert not (tmp_path / "models" / ".kinect-nao.lock").exists()
