@@ -76,15 +76,7 @@ def batch_cache_key(context: TaskRunContext, parameters: dict[str, Any]) -> str:
     log_prints=False,
 )
 def preprocess_batch(items: list, settings: Settings, angles_dir: str) -> dict[str, Any]:
-    """Ingest, validate and preprocess one batch; write its angle and skeleton partitions.
-
-    Returns
-    -------
-    dict
-        ``rows``: ledger rows (one per item, processed or quarantined with reason);
-        ``parts``: the Parquet files written (angles and ``../skeleton``);
-        ``floors``: one ``floors.parquet`` row per processed recording.
-    """
+    """One batch (:func:`pipeline.preprocess.batch.preprocess_items`), cached on its inputs."""
     return preprocess_items(items, settings, angles_dir)
 
 
