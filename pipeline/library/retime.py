@@ -199,7 +199,9 @@ def _resample(path: np.ndarray, tau: np.ndarray, rate: float) -> tuple[np.ndarra
 
 
 def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per output sample: the excess factor (≥ 1 where a bound is broken) and its time."""
+    """Per output sample: the excess factor (> 1 where a bound is broken: speed / limit, or
+    √(acceleration / bound), since time scaling by λ divides speeds by λ and accelerations
+    by λ²) and its time."""
     dt = np.diff(t)
     v = np.diff(q, axis=0) / dt[:, None]
     rv = np.max(np.abs(v) / vlim, axis=1)

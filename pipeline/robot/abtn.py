@@ -525,7 +525,7 @@ def abtn_balance(
     q_in = input_matrix(angles_df)
     passthrough = [c for c in angles_df.columns if c not in NAO_JOINTS]
     if len(q_in) == 0:
-        return _empty_outputs(angles_df, passthrough)
+        return empty_outputs(angles_df, passthrough)
     groups = recording_groups(angles_df)
     res = abtn_matrix(q_in, model, s, groups, phase)
     held = _hold_infeasible(res, model, s, groups)
@@ -562,9 +562,11 @@ REPORT_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 
 
-def _empty_outputs(
+def empty_outputs(
     angles_df: pd.DataFrame, passthrough: list[str], columns: tuple[str, ...] = REPORT_COLUMNS
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``(balanced_df, report_df)`` of an empty input: the passthrough and joint columns,
+    and the report ``columns``, no rows."""
     balanced = pd.concat(
         [
             angles_df[passthrough],

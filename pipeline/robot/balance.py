@@ -29,6 +29,7 @@ from pipeline.joints import NAO_JOINTS
 from pipeline.options import BalanceMethod, SupportRule, options_of
 from pipeline.robot.abtn import (
     abtn_balance,
+    empty_outputs,
     enforce_limits,
     input_matrix,
     recording_groups,
@@ -148,7 +149,12 @@ def core_report(
     )  # fmt: skip
 
 
-def _planned(angles_df, q_in, phase, flight, contact_phase, t, groups, s, model):
+def _planned(
+    angles_df: pd.DataFrame, q_in: np.ndarray, phase: np.ndarray, flight: np.ndarray,
+    contact_phase: np.ndarray | None, t: np.ndarray, groups: np.ndarray, s: BalanceSettings,
+    model: RobotModel,
+) -> tuple[np.ndarray, pd.DataFrame]:
+    """The planned method: output angles (n, 24) and its report (core + planned columns)."""
     res = plan_balance(q_in, phase, t, groups, model, PlannedOptions.from_settings(s))
     truth = contact_phase if contact_phase is not None else phase
     q0 = enforce_limits(q_in, model)
@@ -162,7 +168,13 @@ def _planned(angles_df, q_in, phase, flight, contact_phase, t, groups, s, model)
     return res.q, report
 
 
-def _abtn(angles_df, q_in, phase, flight, contact_phase, t, groups, s, model):
+def _abtn(
+    angles_df: pd.DataFrame, q_in: np.ndarray, phase: np.ndarray, flight: np.ndarray,
+    contact_phase: np.ndarray | None, t: np.ndarray, groups: np.ndarray, s: BalanceSettings,
+    model: RobotModel,
+) -> tuple[np.ndarray, pd.DataFrame]:
+    """ABTN: output angles (n, 24) and its report (core columns judged against the true
+    support, then ABTN's own columns)."""
     rule = _setting(s, "support_rule", "contacts")
     bal, rep = abtn_balance(angles_df, s, model, phase=phase if rule == "contacts" else None)
     q = bal[list(NAO_JOINTS)].to_numpy(dtype=np.float64)
@@ -222,9 +234,7 @@ def balance_trajectory(
     q_in = input_matrix(angles_df)
     passthrough = [c for c in angles_df.columns if c not in NAO_JOINTS]
     if len(q_in) == 0:
-        from pipeline.robot.abtn import _empty_outputs
-
-        return _empty_outputs(angles_df, passthrough, REPORT_CORE_COLUMNS)
+        return empty_outputs(angles_df, passthrough, REPORT_CORE_COLUMNS)
     groups = recording_groups(angles_df)
     t = frame_times(angles_df)
     phase, flight, contact_phase = true_support(angles_df, enforce_limits(q_in, model), s, groups, model)

@@ -118,7 +118,11 @@ def _row_mask(phase: np.ndarray) -> np.ndarray:
     return mask
 
 
-def _jacobian(q, phase, target_ref, width, model, r0):
+def _jacobian(
+    q: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, width: float, model: RobotModel,
+    r0: np.ndarray,
+) -> np.ndarray:
+    """Forward-difference Jacobian of :func:`_residuals` w.r.t. the ten unknowns, (n, 9, 10)."""
     n, k = len(q), len(IK_COLUMNS)
     qp = np.repeat(q[:, None, :], k, axis=1)
     qp[:, np.arange(k), IK_COLUMNS] += _FD
@@ -136,7 +140,11 @@ def _bounds(q: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def _solve(jac, r, q_cols, ref, act, regularisation):
+def _solve(
+    jac: np.ndarray, r: np.ndarray, q_cols: np.ndarray, ref: np.ndarray, act: np.ndarray,
+    regularisation: float,
+) -> np.ndarray:
+    """Damped, Tikhonov-regularised normal equations on the unknowns in play, step (n, 10)."""
     jac = jac * act[:, None, :]
     jt = np.swapaxes(jac, 1, 2)
     lhs = jt @ jac + (regularisation + 1.0) * np.eye(len(IK_COLUMNS))
@@ -144,7 +152,10 @@ def _solve(jac, r, q_cols, ref, act, regularisation):
     return np.linalg.solve(lhs, (rhs * act)[:, :, None])[:, :, 0]
 
 
-def _gauss_newton_step(q, phase, target_ref, ref, model, width, regularisation):
+def _gauss_newton_step(
+    q: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, ref: np.ndarray,
+    model: RobotModel, width: float, regularisation: float,
+) -> np.ndarray:
     """One damped Gauss-Newton step (n, 10) on the unknowns in play, clipped to ±_MAX_STEP.
 
     Unknowns sitting on a limit that the step would push further out are frozen and the

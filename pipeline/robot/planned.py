@@ -213,7 +213,7 @@ def plan_balance(
 
     clearance = swing_clearance_profile(dbl, t, groups, o.swing_clearance_m, o.swing_rise_s)
 
-    def solve(rows: np.ndarray, ref: np.ndarray):
+    def solve(rows: np.ndarray, ref: np.ndarray) -> IkResult:
         return solve_temporal(ref[rows], phase[rows], target_ref[rows], t[rows], runs[rows],
                               model, stance.width_m, o, clearance[rows])  # fmt: skip
 
