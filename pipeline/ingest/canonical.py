@@ -135,7 +135,9 @@ def write_recordings(recs: Sequence[Recording], out_dir: str | Path, subdir: str
     return write_manifest(rows, out_dir / MANIFEST_FILE)
 
 
-def detect_kinect_version(states: np.ndarray, sensor: str = "") -> int:
+def detect_kinect_version(
+    states: np.ndarray, sensor: str = "", positions: np.ndarray | None = None
+) -> int:
     """The Kinect version a canonical file was recorded with.
 
     Parameters
@@ -144,16 +146,27 @@ def detect_kinect_version(states: np.ndarray, sensor: str = "") -> int:
         Tracking states.
     sensor : str
         The manifest's ``sensor`` (``"kinect_v1"``, ``"kinect_v2"``, or "" to detect).
+    positions : ndarray, shape (n_frames, 25, 3), optional
+        Lets a file written by this project's v1 adapters (Neck = ShoulderCenter,
+        i.e. equal to SpineShoulder) be recognised too.
 
     Returns
     -------
     int
         1 when ``sensor`` says so, or (undeclared) when none of ``V2_ONLY_JOINTS``
-        is ever tracked or inferred; else 2.
+        is ever tracked or inferred — or only Neck is, as a copy of SpineShoulder; else 2.
     """
     if sensor:
         return 1 if sensor == "kinect_v1" else 2
-    return 1 if bool((states[:, _V2_ONLY_IDX] == NOT_TRACKED).all()) else 2
+    never = (states[:, _V2_ONLY_IDX] == NOT_TRACKED).all(axis=0)
+    if never.all():
+        return 1
+    if positions is None or not never[1:].all():
+        return 2
+    neck, top = JOINT_INDEX["Neck"], JOINT_INDEX["SpineShoulder"]
+    both = (states[:, neck] != NOT_TRACKED) & (states[:, top] != NOT_TRACKED)
+    copied = both.any() and np.allclose(positions[both, neck], positions[both, top], atol=1e-4)
+    return 1 if copied else 2
 
 
 def as_kinect_v1(positions: np.ndarray, states: np.ndarray) -> None:
@@ -218,7 +231,7 @@ def recording_from_text(
     states = states_f.astype(np.int8)
     positions = coords.reshape(n, len(KINECT_V2_JOINTS), 3)
     positions[states == NOT_TRACKED] = np.nan
-    version = detect_kinect_version(states, sensor)
+    version = detect_kinect_version(states, sensor, positions)
     if version == 1:
         as_kinect_v1(positions, states)
     metadata.setdefault("recording_id", path.stem)

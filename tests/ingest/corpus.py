@@ -160,6 +160,15 @@ def never_tracked(joints: tuple[str, ...]) -> Callable[[Recording], Recording]:
 V2_ONLY = ("Neck", "HandTipLeft", "HandTipRight", "ThumbLeft", "ThumbRight")
 
 
+def v1_adapter_style(rec: Recording) -> Recording:
+    """As ``pipeline.ingest.kinect_v1.v2_from_v1`` writes v1 data: no tips/thumbs, Neck = SpineShoulder."""
+    rec = never_tracked(V2_ONLY[1:])(rec)
+    pos, states = rec.positions.copy(), rec.states.copy()
+    pos[:, JOINT_INDEX["Neck"]] = pos[:, JOINT_INDEX["SpineShoulder"]]
+    states[:, JOINT_INDEX["Neck"]] = states[:, JOINT_INDEX["SpineShoulder"]]
+    return _positions(rec, pos, states)
+
+
 def long_file(n_frames: int = 100_000) -> Mutation:
     """A 100,000-frame file written compactly (2 decimals) so that it stays under 50 MiB."""
 
@@ -297,6 +306,9 @@ NEW_CASES: list[Case] = [
     Case("kinect_v1_detected", "processed", "", "",
          "a v1 recording in the canonical format: the five v2-only joints are never tracked",
          recording_edit(never_tracked(V2_ONLY)), check={"kinect_version": 1, "sensor": "kinect_v1"}),
+    Case("kinect_v1_from_v1_adapter", "processed", "", "",
+         "a v1 recording written by this project's v1 adapters: Neck copies SpineShoulder",
+         recording_edit(v1_adapter_style), check={"kinect_version": 1, "sensor": "kinect_v1"}),
     Case("kinect_v1_declared", "processed", "", "", "the manifest's sensor column says kinect_v1",
          manifest=set_manifest(sensor="kinect_v1"), check={"kinect_version": 1, "sensor": "kinect_v1"}),
     Case("file_missing", "quarantined", "file_missing", "points at a missing file",
