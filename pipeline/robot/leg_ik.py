@@ -183,7 +183,7 @@ def solve_legs(
     *,
     iterations: int = 40,
     regularisation: float = 1.0,
-    tolerance_rad: float = 1e-5,
+    tolerance_rad: float = 1e-4,
     clearance_m: np.ndarray | None = None,
 ) -> IkResult:
     """Leg angles that put the CoM on target and, in double support, the feet in stance.
