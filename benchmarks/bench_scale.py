@@ -89,7 +89,9 @@ def run(recordings: int = 1000, overrides: list[str] | None = None) -> dict[str,
 def figures(result: dict[str, Any], extrapolated_from: dict[str, Any] | None = None) -> list[Figure]:
     n = result["recordings"]
     rate_ok = result["recordings_per_s"] >= TARGET_RATE
-    rss_ok = result["peak_rss_tree_gb"] <= TARGET_RSS_GB
+    # the tree is sampled every 0.2 s and can miss a short peak: report the larger figure
+    peak = max(result["peak_rss_tree_gb"], result["peak_rss_cli_gb"])
+    rss_ok = peak <= TARGET_RSS_GB
     note = result.get("note", "")
     wall_target = f"<= {n / TARGET_RATE:.0f} s (10,000 in 2 min on 2 cores)"
     return [
@@ -103,10 +105,11 @@ def figures(result: dict[str, Any], extrapolated_from: dict[str, Any] | None = N
         ),
         Figure(
             name=f"preprocess_{n}_peak_rss",
-            what=f"peak RSS of that run (CLI + Prefect server + workers); CLI alone {result['peak_rss_cli_gb']:.2f} GB",
-            value=result["peak_rss_tree_gb"], unit="GB",
+            what=f"peak RSS of that run: max(CLI alone {result['peak_rss_cli_gb']:.2f}, sampled process tree "
+                 f"{result['peak_rss_tree_gb']:.2f}) GB",
+            value=peak, unit="GB",
             anchor="the 2 GB target", anchor_value=TARGET_RSS_GB,
-            ratio=result["peak_rss_tree_gb"] / TARGET_RSS_GB, ratio_meaning="peak RSS / 2 GB (<= 1 meets it)",
+            ratio=peak / TARGET_RSS_GB, ratio_meaning="peak RSS / 2 GB (<= 1 meets it)",
             target="<= 2 GB", met=rss_ok, note=note,
         ),
     ]
