@@ -74,6 +74,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"kinect-nao {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        import signal
+
+        # the command is ending: a late, re-delivered interrupt must not turn exit 130 into a kill
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         print(f"kinect-nao {args.command}: {interrupted_message()}", file=sys.stderr)
         return 130
 

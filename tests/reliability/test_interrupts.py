@@ -26,7 +26,13 @@ def test_cli_prints_one_line_on_keyboard_interrupt(monkeypatch, capsys):
     parser = cli.build_parser()
     monkeypatch.setattr(cli, "build_parser", lambda: parser)
     parser._subparsers._group_actions[0].choices["report"].set_defaults(_run=fake_run)
-    assert cli.main(["report"]) == 130
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        assert cli.main(["report"]) == 130
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN, "a late interrupt cannot kill the exit"
+    finally:
+        signal.signal(signal.SIGINT, saved[0])
+        signal.signal(signal.SIGTERM, saved[1])
     err = capsys.readouterr().err
     assert err == "kinect-nao report: interrupted; 3 of 7 batches kept; rerun to continue\n"
 
