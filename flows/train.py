@@ -13,7 +13,7 @@ from typing import Any
 
 from prefect import flow, task
 
-from flows.common import Progress, say, task_runner_for
+from flows.common import Progress, log_only, say, task_runner_for
 from pipeline import layout
 from pipeline.config import Settings, write_effective_config
 from pipeline.errors import DataContractError
@@ -32,13 +32,18 @@ def _load_tensors(processed_dir: str):
     return load_tensors(path)
 
 
-@task(name="evaluate-methods")
-def evaluate_task(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> dict:
-    """Repeated evaluation of every method; writes the metric files into ``out_dir``."""
+def evaluate_grid(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> dict:
+    """Repeated evaluation of every method, each fit its own task (:func:`run_fit_jobs`).
+
+    Called in the flow, so the fits spread over the flow's task runner (threads, or
+    Dask workers with ``flows.task_runner = "dask"``); the console shows one progress
+    line over the fits, the per-fit and epoch lines go to the run log.
+    """
     from pipeline.recognition.evaluation import evaluate_methods, recognition_inputs
 
     ds, populations = recognition_inputs(processed_dir, settings)
-    return evaluate_methods(ds, settings, out_dir, dataset, progress=say, populations=populations)
+    return evaluate_methods(ds, settings, out_dir, dataset, progress=log_only, populations=populations,
+                            run_jobs=lambda jobs: run_fit_jobs(jobs, stage=f"train {dataset}"))  # fmt: skip
 
 
 @task(name="fit-job")
@@ -52,10 +57,11 @@ def fit_job_task(job: Any) -> list[dict]:
 def run_fit_jobs(jobs: list, stage: str = "train") -> list[dict]:
     """Submit every grid job as a task of the running flow; one overall progress line.
 
-    The jobs are independent (contract C4), so the flow's task runner spreads them:
-    threads by default, Dask workers with ``flows.task_runner = "dask"``. Rows come
-    back in job order whatever order the fits finish in, so the metric files are
-    identical across runners. Per-fit lines go to the run log (``FitJob.progress``).
+    The jobs are independent (contract C4): with ``flows.task_runner = "dask"`` they
+    run in parallel on the Dask workers (one process each, so torch's global RNG is
+    per fit); with the thread runner one after the other (still one task each). Rows
+    come back in job order, so the metric files are identical across runners. Per-fit
+    lines go to the run log (``FitJob.progress``).
 
     Parameters
     ----------
@@ -68,13 +74,29 @@ def run_fit_jobs(jobs: list, stage: str = "train") -> list[dict]:
     list of dict
         The metric rows of every job (``run_fit_job``), in job order.
     """
-    futures = [fit_job_task.submit(job) for job in jobs]
     progress = Progress(stage, total=len(jobs), unit="fits")
     rows: list[dict] = []
+    if not _runs_in_processes():
+        # threads share torch's global RNG (dropout, weight init): concurrent fits would
+        # interleave its draws and stop being reproducible, so one fit at a time here
+        for job in jobs:
+            rows.extend(fit_job_task(job))
+            progress.step()
+        return rows
+    futures = [fit_job_task.submit(job) for job in jobs]
     for fut in futures:
         rows.extend(fut.result())
         progress.step()
     return rows
+
+
+def _runs_in_processes() -> bool:
+    """Whether the running flow's task runner executes tasks in separate processes (Dask)."""
+    from prefect.context import FlowRunContext
+
+    ctx = FlowRunContext.get()
+    runner = getattr(ctx, "task_runner", None)
+    return runner is not None and "Dask" in type(runner).__name__
 
 
 @task(name="train-final-models")
@@ -107,7 +129,7 @@ def train_flow(settings: Settings, dataset: str, processed_dir: str | None = Non
     write_effective_config(settings, out_dir)
     models_dir = layout.models_dir(settings, dataset)
     say(f"[train] {dataset}: evaluating {', '.join(settings.training.methods)} on splits {settings.training.splits} × seeds {settings.training.seeds}")
-    evaluation = evaluate_task(processed, settings, str(out_dir), dataset)
+    evaluation = evaluate_grid(processed, settings, str(out_dir), dataset)
     say(f"[train] {dataset}: training the final models → {models_dir}")
     final = final_models_task(processed, settings, str(models_dir), dataset)
     save_best_choice(models_dir, evaluation["summary"], settings)

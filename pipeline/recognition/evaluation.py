@@ -11,7 +11,7 @@ others on training + validation; all are scored on the same test part.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -65,8 +65,9 @@ def evaluate_methods(
     progress: Progress | None = print,
     feature_sets: Sequence[str] | None = None,
     populations: Mapping[str, str] | None = None,
+    run_jobs: Callable[[list[Any]], list[dict[str, Any]]] | None = None,
 ) -> dict[str, Any]:
-    """Run the whole grid in this process and write the metric files into ``out_dir``.
+    """Run the whole grid and write the metric files into ``out_dir``.
 
     Parameters
     ----------
@@ -79,6 +80,10 @@ def evaluate_methods(
         See :func:`~pipeline.recognition.grid.evaluation_plan`.
     progress : callable(str), optional
         One line per run plus the networks' throttled epoch lines.
+    run_jobs : callable(list of FitJob) -> list of dict, optional
+        Runs the independent jobs and returns their rows in job order (e.g.
+        ``flows.train.run_fit_jobs``: one Prefect task per job, thread or Dask
+        runner). Default: one after the other in this process.
 
     Returns
     -------
@@ -92,7 +97,7 @@ def evaluate_methods(
     )
     for sk in skipped:
         say(f"[{sk['split']}] split skipped: {sk['reason']}")
-    rows = [row for job in jobs for row in run_fit_job(job)]
+    rows = run_jobs(jobs) if run_jobs else [row for job in jobs for row in run_fit_job(job)]
     classes = jobs[0].data.classes if jobs else [str(c) for c in getattr(ds, "classes", [])]
     files = write_metric_files(rows, out_dir, dataset_name, classes)
     return {
