@@ -113,13 +113,18 @@ def main(argv: list[str] | None = None) -> int:
         results[name] = result
         figures.extend(figs)
     figures.extend(_scale_10000(results))
+    total = time.perf_counter() - t0
+    created, reruns = datetime.now(UTC).isoformat(timespec="seconds"), []
     if args.only and RESULTS_JSON.is_file():  # keep the other figures of the last full run
         previous = json.loads(RESULTS_JSON.read_text())
         mine = {f.name for f in figures}
         figures = [figure_from_dict(d) for d in previous.get("figures", []) if d["name"] not in mine] + figures
-    total = time.perf_counter() - t0
+        reruns = [*previous.get("partial_reruns", []), {"only": args.only, "at": created, "seconds": round(total)}]
+        created, total, info = previous["created_utc"], previous["total_seconds"], previous["machine"]
+        results = {**previous.get("results", {}), **results}
     payload = {
-        "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "created_utc": created,
+        "partial_reruns": reruns,
         "machine": info,
         "total_seconds": total,
         "ratios": {f.name: f.ratio for f in figures},
@@ -128,7 +133,9 @@ def main(argv: list[str] | None = None) -> int:
         "results": results,
     }
     RESULTS_JSON.write_text(json.dumps(payload, indent=2, default=str) + "\n")
-    table = render_markdown(figures, info, payload["created_utc"], total, failed)
+    extra = [f"- rows of `{' '.join(r['only'])}` re-measured at {r['at']} ({r['seconds']} s, `--only`); "
+             "the others are from the full run above" for r in reruns]  # fmt: skip
+    table = render_markdown(figures, info, payload["created_utc"], total, failed, extra)
     RESULTS_MD.write_text(table)
     print(table)
     print(f"written {RESULTS_JSON} and {RESULTS_MD} ({total:.0f} s)")

@@ -33,6 +33,7 @@ def render_markdown(
     created_utc: str,
     total_s: float,
     failed: dict[str, str] | None = None,
+    extra_notes: Sequence[str] = (),
 ) -> str:
     """The results table with the machine line and notes.
 
@@ -63,6 +64,7 @@ def render_markdown(
             notes.append(f"- `{f.name}`: {f.note}")
     for name, error in (failed or {}).items():
         notes.append(f"- benchmark `{name}` failed in this run: {error}")
+    notes += list(extra_notes)
     if notes:
         lines += ["", *notes]
     return "\n".join(lines) + "\n"
