@@ -208,7 +208,7 @@ class Progress:
         if self._tty:
             print("\r\033[K" + text, end="\n" if finished else "", file=sys.stdout, flush=True)
         elif finished or self.done == n or now - self._last_print >= self.every_s:
-            say(text)
+            print(text, file=sys.stdout, flush=True)  # already logged above
             self._last_print = now
 
 
