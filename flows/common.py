@@ -21,7 +21,7 @@ T = TypeVar("T")
 
 
 def task_runner_for(settings: Settings) -> Any:
-    """The Prefect task runner the settings ask for.
+    """Return the Prefect task runner the settings ask for.
 
     ``flows.task_runner = "thread"`` → Prefect's ``ThreadPoolTaskRunner``;
     ``"dask"`` → ``prefect_dask.DaskTaskRunner`` (the scale-out path), on an existing
@@ -96,7 +96,7 @@ def batched(items: Sequence[T], size: int) -> Iterator[list[T]]:
 
 
 def dataset_name_for(source: str, raw_dir: str | Path, label_set: str | None) -> str:
-    """The short dataset name of a raw folder (:func:`pipeline.ingest.sources.dataset_name`)."""
+    """Return the short dataset name of a raw folder (:func:`pipeline.ingest.sources.dataset_name`)."""
     from pipeline.ingest.sources import dataset_name
 
     return dataset_name(source, raw_dir, label_set)
@@ -124,13 +124,13 @@ LOG_ENV = "KINECT_NAO_LOG"
 
 
 def log_path() -> Path:
-    """The run log file (per-fit lines, per-batch lines, Dask's INFO logs)."""
+    """Return the run log file (per-fit lines, per-batch lines, Dask's INFO logs)."""
     default = Path(os.environ.get("PREFECT_HOME", ".prefect")) / "run.log"
     return Path(os.environ.get(LOG_ENV) or default)
 
 
 def run_logger() -> logging.Logger:
-    """The ``kinect_nao.run`` logger, writing to :func:`log_path` only (never the console)."""
+    """Return the ``kinect_nao.run`` logger, writing to :func:`log_path` only (never the console)."""
     logger = logging.getLogger("kinect_nao.run")
     path = log_path()
     if not any(getattr(h, "baseFilename", None) == str(path.resolve()) for h in logger.handlers):
@@ -187,7 +187,7 @@ class Progress:
         self._tty = sys.stdout.isatty()
 
     def line(self, note: str = "") -> str:
-        """The progress line for the current count."""
+        """Return the progress line for the current count."""
         elapsed = time.monotonic() - self.t0
         of = f"/{self.total}" if self.total else ""
         unit = f" {self.unit}" if self.unit else ""

@@ -23,7 +23,7 @@ from pipeline.recognition.evaluation import save_best_choice
 METRIC_TABLES = layout.METRIC_TABLE_FILES
 
 
-def _load_tensors(processed_dir: str):
+def _load_tensors(processed_dir: str) -> Any:
     from pipeline.preprocess.tensors import load_tensors
 
     path = layout.ProcessedLayout(Path(processed_dir)).tensors
@@ -112,7 +112,7 @@ def final_models_task(processed_dir: str, settings: Settings, models_dir: str, d
 
 @task(name="experiments")
 def experiments_task(processed_dir: str, settings: Settings, out_dir: str, dataset: str) -> str:
-    """The paper's Fig. 10 / Table VI experiments; returns the experiments.csv path."""
+    """Run the paper's Fig. 10 / Table VI experiments; return the experiments.csv path."""
     from pipeline.recognition.experiments import run_experiments
 
     ds = _load_tensors(processed_dir)

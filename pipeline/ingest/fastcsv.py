@@ -91,7 +91,7 @@ def fast_numeric_table(text: str, columns: Sequence[str]) -> tuple[np.ndarray, i
 
 
 def numeric_columns(text: str, path: str | Path, columns: Sequence[str]) -> tuple[np.ndarray, int]:
-    """The wanted columns of a CSV table as one float64 block: fast when clean, careful otherwise.
+    """Read the wanted columns of a CSV table as one float64 block: fast when clean, careful otherwise.
 
     Parameters
     ----------

@@ -25,7 +25,7 @@ import numpy as np
 def savgol_operators(
     window: int, order: int, deriv: int = 0, delta: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The interior coefficients and the two edge matrices of the filter.
+    """Return the interior coefficients and the two edge matrices of the filter.
 
     Parameters
     ----------
