@@ -68,7 +68,7 @@ class RawMaterial:
 
 
 def parse_feature_set(name: str) -> tuple[tuple[str, ...], bool]:
-    """(base parts, with velocities) of a feature-set name.
+    """Split a feature-set name into (base parts, with velocities).
 
     Raises
     ------
@@ -194,7 +194,7 @@ def velocities(x: np.ndarray, valid: np.ndarray, sample_rate_hz: float = 30.0) -
 
 
 def feature_tensor(raw: RawMaterial, name: str) -> tuple[np.ndarray, list[str]]:
-    """The (n, frames, channels) tensor of a feature set and its channel names.
+    """Compute the (n, frames, channels) tensor of a feature set and its channel names.
 
     Raises
     ------

@@ -26,7 +26,7 @@ import pandas as pd
 
 from pipeline import layout
 from pipeline.atomic import write_json_atomic, write_with_atomic
-from pipeline.config import TensorSettings
+from pipeline.config import Settings, TensorSettings
 from pipeline.errors import DataContractError
 from pipeline.joints import KINECT_V2_JOINTS, NAO_JOINTS
 from pipeline.options import LongRule, PadMode, options_of
@@ -271,7 +271,7 @@ def build_tensors(
     classes: Sequence[str] | None = None,
     skeleton_df: pd.DataFrame | None = None,
 ) -> TensorDataset:
-    """Padded feature tensors of the labelled recordings in an angle table.
+    """Build padded feature tensors of the labelled recordings in an angle table.
 
     Parameters
     ----------
@@ -325,7 +325,7 @@ def build_tensors(
 
 
 def raw_material(ds: TensorDataset) -> RawMaterial:
-    """The :class:`~pipeline.preprocess.features.RawMaterial` of a tensor dataset."""
+    """Return the :class:`~pipeline.preprocess.features.RawMaterial` of a tensor dataset."""
     from pipeline.recognition.sequences import pad_offsets
 
     if ds.angles is None:
@@ -340,7 +340,7 @@ def raw_material(ds: TensorDataset) -> RawMaterial:
 
 
 def with_feature_set(ds: TensorDataset, feature_set: str) -> TensorDataset:
-    """A copy of ``ds`` whose ``X`` holds another feature set (from the raw material).
+    """Copy ``ds`` with ``X`` holding another feature set (from the raw material).
 
     Raises
     ------
@@ -358,7 +358,7 @@ def with_feature_set(ds: TensorDataset, feature_set: str) -> TensorDataset:
 
 
 def sidecar_path(path_npz: str | Path) -> Path:
-    """The JSON sidecar beside a tensor file (``tensors.npz`` → ``tensors.json``)."""
+    """Return the JSON sidecar beside a tensor file (``tensors.npz`` → ``tensors.json``)."""
     return Path(path_npz).with_suffix(".json")
 
 
@@ -431,7 +431,7 @@ RAW_TENSORS_FILE = layout.RAW_TENSORS_FILE
 
 
 def resampled_skeleton(
-    processed_dir: str | Path, recording_ids: Sequence[str], settings
+    processed_dir: str | Path, recording_ids: Sequence[str], settings: Settings
 ) -> pd.DataFrame:
     """Resampled joint positions of recordings, in the skeleton store's layout (contract C1).
 
@@ -481,7 +481,7 @@ def resampled_skeleton(
 
 
 def load_feature_tensors(
-    processed_dir: str | Path, settings, feature_set: str | None = None
+    processed_dir: str | Path, settings: Settings, feature_set: str | None = None
 ) -> TensorDataset:
     """``<processed>/tensors.npz`` with ``X`` holding ``feature_set`` (default ``tensors.feature_set``).
 

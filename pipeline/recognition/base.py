@@ -112,7 +112,7 @@ def softmax(scores: np.ndarray, axis: int = -1) -> np.ndarray:
 
 
 def resolve_model_paths(path: str | Path, model_file: str | None = None) -> tuple[Path, Path]:
-    """The (model file, sidecar) pair for a folder, a model file or a sidecar path.
+    """Resolve the (model file, sidecar) pair of a folder, a model file or a sidecar path.
 
     Parameters
     ----------
@@ -131,7 +131,7 @@ def resolve_model_paths(path: str | Path, model_file: str | None = None) -> tupl
 
 
 def read_sidecar(path: str | Path) -> dict[str, Any]:
-    """The sidecar of a saved model (folder, model file or the sidecar itself).
+    """Read the sidecar of a saved model (folder, model file or the sidecar itself).
 
     Raises
     ------

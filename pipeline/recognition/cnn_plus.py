@@ -216,7 +216,9 @@ class CNNPlusClassifier(MotionClassifier):
             self.depth, self.dropout, self.downsample,
         )  # fmt: skip
 
-    def _batch_fn(self, X: np.ndarray, y: np.ndarray, lengths: np.ndarray, seed: int):
+    def _batch_fn(
+        self, X: np.ndarray, y: np.ndarray, lengths: np.ndarray, seed: int
+    ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         names = self.feature_names_ or [f"c{i}" for i in range(X.shape[2])]
         aug = Augmentation(self.mirror, self.rotation_deg, self.scale, self.time_warp, self.crop)
         augmenter = Augmenter(names, [str(c) for c in self.classes_], aug, self.pad_mode, seed)

@@ -188,7 +188,7 @@ BEST_MODEL_FILE = "best.json"
 
 
 def best_method(summary: Sequence[Mapping[str, Any]], methods: Sequence[str], feature_set: str) -> str | None:
-    """The method of ``methods`` with the highest mean test accuracy on ``feature_set``.
+    """Pick the method of ``methods`` with the highest mean test accuracy on ``feature_set``.
 
     Averages ``summary.csv`` accuracy rows over the protocols evaluated (ties: table order).
     """
@@ -244,7 +244,7 @@ def predict_dataset(model: MotionClassifier | str | Path, ds: Any) -> tuple[np.n
 
 
 def recognition_inputs(processed_dir: str | Path, settings: Settings) -> tuple[Any, dict[str, str]]:
-    """A processed dataset's tensors (with the raw material its feature sets need) and age groups.
+    """Load a processed dataset's tensors (with the raw material its feature sets need) and age groups.
 
     Returns
     -------

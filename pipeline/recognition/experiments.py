@@ -1,5 +1,7 @@
-"""The paper's parameter experiments: Fig. 10 (kernel, pool, learning rate), Table VI
-(optimisers), and Ajili et al.'s HMM states × symbols grid.
+"""The paper's parameter experiments: Fig. 10, Table VI, and the HMM grid.
+
+Fig. 10 varies kernel, pool and learning rate, Table VI the optimisers, and Ajili et
+al.'s grid the HMM states × symbols.
 
 One factor varies at a time; every other CNN parameter stays at the run's
 ``training`` settings (Table V / §3.3 values by default), and every run trains for

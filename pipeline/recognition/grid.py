@@ -74,9 +74,11 @@ def fit_on_split(
     progress: Progress | None = None,
     **overrides: Any,
 ) -> tuple[MotionClassifier, float]:
-    """Fit one method on a split: with its validation part when the method uses one
-    (``MethodSpec.uses_validation``, and its settings section's ``use_validation`` is not
-    false), else on training + validation.
+    """Fit one method on a split.
+
+    With its validation part when the method uses one (``MethodSpec.uses_validation``,
+    and its settings section's ``use_validation`` is not false), else on training +
+    validation.
 
     Returns
     -------
@@ -171,7 +173,7 @@ def evaluation_plan(
     populations: Mapping[str, str] | None = None,
     progress: Progress | None = None,
 ) -> tuple[list[FitJob], list[dict[str, str]]]:
-    """The grid's jobs, and the protocols that could not be drawn (``{split, reason}``).
+    """Build the grid's jobs, and list the protocols that could not be drawn (``{split, reason}``).
 
     Parameters
     ----------
@@ -209,7 +211,7 @@ def evaluation_plan(
 def evaluation_jobs(
     ds: Any, settings: Settings, dataset: str = "dataset", **kwargs: Any
 ) -> list[FitJob]:
-    """The evaluation grid as independent jobs (see :func:`evaluation_plan`)."""
+    """Build the evaluation grid as independent jobs (see :func:`evaluation_plan`)."""
     return evaluation_plan(ds, settings, dataset, **kwargs)[0]
 
 
@@ -295,7 +297,7 @@ def summarise_runs(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
 def confusion_payload(
     rows: Sequence[Mapping[str, Any]], dataset: str, classes: list[str]
 ) -> dict[str, Any]:
-    """The ``confusion.json`` content of one dataset (module docstring)."""
+    """Build the ``confusion.json`` content of one dataset (module docstring)."""
     runs = [{k: r[k] for k in _KEYS} | {"matrix": r["confusion"]} for r in rows]
     totals: dict[tuple[str, str, str], np.ndarray] = {}
     for r in runs:

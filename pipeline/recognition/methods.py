@@ -32,7 +32,7 @@ def _cnn_params(settings: Any) -> dict[str, Any]:
 
 
 def _fields(settings: Any, section: str, names: tuple[str, ...]) -> dict[str, Any]:
-    """Constructor parameters a settings section defines (absent section: class defaults)."""
+    """Read the constructor parameters a settings section defines (absent: class defaults)."""
     sec = _section(settings, section)
     if sec is None:
         return {}
@@ -94,7 +94,7 @@ class MethodSpec:
     description: str
 
     def estimator_class(self) -> type:
-        """The estimator class (imported now)."""
+        """Import and return the estimator class."""
         module, cls = self.target.split(":")
         return getattr(importlib.import_module(module), cls)
 

@@ -30,7 +30,7 @@ METRIC_NAMES: tuple[str, ...] = METRIC_COLUMNS
 
 
 def confusion_matrix(y_true: Any, y_pred: Any, n_classes: int) -> np.ndarray:
-    """Counts of (true, predicted) class pairs (``sklearn.metrics.confusion_matrix``).
+    """Count (true, predicted) class pairs (``sklearn.metrics.confusion_matrix``).
 
     Parameters
     ----------

@@ -117,7 +117,7 @@ class MLPMotionClassifier(MotionClassifier):
         self.seed = seed
 
     def transform(self, X: Any, lengths: Any = None) -> np.ndarray:
-        """The feature matrix the MLP sees (before standardisation).
+        """Compute the feature matrix the MLP sees (before standardisation).
 
         Parameters
         ----------

@@ -59,8 +59,7 @@ def age_groups_from_ledger(ledger: pd.DataFrame) -> dict[str, str]:
 
 
 def protocols_for(settings: Any) -> list[str]:
-    """The protocols a run evaluates: ``training.splits``, plus ``fixed`` when
-    ``training.train_subjects`` is set."""
+    """List the protocols a run evaluates: ``training.splits`` (+ ``fixed`` with train_subjects)."""
     kinds = list(settings.training.splits)
     if getattr(settings.training, "train_subjects", None) and "fixed" not in kinds:
         kinds.append("fixed")

@@ -20,7 +20,7 @@ def make_classifier(
     progress: Callable[[str], None] | None = None,
     **overrides: Any,
 ) -> MotionClassifier:
-    """A fresh, unfitted classifier configured from ``settings``.
+    """Make a fresh, unfitted classifier configured from ``settings``.
 
     Parameters
     ----------

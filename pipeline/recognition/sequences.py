@@ -85,7 +85,7 @@ def unpad_sequences(
     lengths: np.ndarray | None = None,
     pad_mode: str = "post",
 ) -> list[np.ndarray]:
-    """The valid frames of each sequence.
+    """Cut the valid frames out of each sequence.
 
     Parameters
     ----------

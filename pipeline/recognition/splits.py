@@ -118,7 +118,7 @@ def random_split(
 
 
 def _class_coverage(y: np.ndarray, parts: list[np.ndarray]) -> tuple[int, ...]:
-    """Number of classes present in train, val and test (train first: it matters most)."""
+    """Count the classes present in train, val and test (train first: it matters most)."""
     return tuple(len(np.unique(y[p])) if len(p) else 0 for p in parts)
 
 
@@ -194,8 +194,11 @@ def make_split(kind: str, y: np.ndarray, groups: np.ndarray | None, seed: int) -
 def validation_subjects(
     train: np.ndarray, groups: np.ndarray, seed: int, fraction: float = 0.15
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Split training indices into (train, val) by subject: ``fraction`` of the subjects
-    (at least one, none when only one subject) chosen with ``seed`` go to validation."""
+    """Split training indices into (train, val) by subject.
+
+    ``fraction`` of the subjects (at least one, none when only one subject), chosen with
+    ``seed``, go to validation.
+    """
     subjects = np.unique(groups[train])
     n_val = 0 if len(subjects) < 2 else max(1, int(round(fraction * len(subjects))))
     val_s = np.random.default_rng(seed).permutation(subjects)[:n_val]

@@ -160,6 +160,7 @@ class EpochProgress:
         self.prefix = prefix
 
     def __call__(self, record: EpochRecord) -> None:
+        """Print the record's line when it is due."""
         epoch = int(record["epoch"])
         if (
             epoch == 1

@@ -44,7 +44,7 @@ from pipeline.report.tables import (
 
 
 def summary_metric_names(summary: pd.DataFrame) -> list[str]:
-    """The metrics of ``summary.csv``: the standard five first, then any others."""
+    """List the metrics of ``summary.csv``: the standard five first, then any others."""
     present = list(dict.fromkeys(summary["metric"].astype(str)))
     return [m for m in METRICS if m in present] + [m for m in present if m not in METRICS]
 
@@ -273,7 +273,7 @@ def experiments_table(data: ReportData, dataset: str) -> Table:
 
 
 def hmm_grid_table(data: ReportData, dataset: str) -> Table | None:
-    """The HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
+    """Tabulate the HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
     assert data.experiments is not None
     scale = data.scales.get("experiments", 100.0)
     means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
@@ -326,7 +326,7 @@ def optimiser_table(data: ReportData, dataset: str) -> Table | None:
 
 
 def paper_table() -> Table:
-    """The paper's reported accuracies (constants of :mod:`pipeline.report.paper`)."""
+    """Tabulate the paper's reported accuracies (constants of :mod:`pipeline.report.paper`)."""
     rows: list[list[Cell]] = [
         [PAPER_METHOD_NAMES[k], fmt_num(v, 1)] for k, v in PAPER_ACCURACY_PCT.items()
     ]
