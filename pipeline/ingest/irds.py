@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.errors import InputFileError
-from pipeline.ingest.rawfile import RawText, read_raw_text
+from pipeline.ingest.rawfile import RawText, raw_recording, read_raw_text, time_origin_ms
 from pipeline.joints import INFERRED, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
 from pipeline.recording import Recording
 
@@ -131,7 +131,57 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
         ``bad_state`` (unknown tracking state word), ``non_numeric``.
     """
     path = raw.path
-    meta = dict(metadata if metadata is not None else parse_irds_name(path))
+    meta = metadata if metadata is not None else parse_irds_name(path)
+    body, n_partial = _frame_body(raw)
+    j_cols = 3 + _N_JOINT_FIELDS * np.arange(len(KINECT_V2_JOINTS))
+    table, num_cols = _read_frame_table(body, j_cols, path)
+    n = len(table)
+    _check_joint_names(table, j_cols, path)
+    states = _tracking_states(table, j_cols, path)
+    values = table.iloc[:, num_cols].to_numpy(dtype=np.float64)
+    per_joint = values[:, 3:].reshape(n, len(KINECT_V2_JOINTS), 5)
+    positions = per_joint[:, :, :3].copy()
+    positions[states == NOT_TRACKED] = np.nan
+    time_ms = values[:, 2]
+    origin = time_origin_ms(time_ms)
+    extra = {
+        "n_frames_raw": n,
+        "n_partial_rows_dropped": n_partial,
+        "time_origin_ms": origin,
+        "first_frame_id": float(values[0, 0]),
+        "last_frame_id": float(values[-1, 0]),
+        "body_ids": sorted({int(v) for v in values[:, 1] if np.isfinite(v)}),
+    }
+    return raw_recording(
+        path,
+        raw.sha256,
+        meta,
+        time_s=(time_ms - origin) / 1000.0,
+        positions=positions,
+        states=states,
+        dataset=DATASET,
+        source="irds",
+        kinect_version=2,
+        extra=extra,
+    )
+
+
+def _frame_body(raw: RawText) -> tuple[str, int]:
+    """The frame lines of an IRDS file (version header and parentheses dropped).
+
+    Returns
+    -------
+    body : str
+        One frame a line, every line with ``_N_FIELDS`` comma-separated fields.
+    n_partial : int
+        1 when a partial last line (file cut while written) was dropped, else 0.
+
+    Raises
+    ------
+    InputFileError
+        ``header_only`` or ``bad_columns`` (a line with the wrong field count).
+    """
+    path = raw.path
     first, _, rest = raw.text.lstrip().partition("\n")
     body = rest if first.strip().startswith("Version") else raw.text
     body = body.replace("(", "").replace(")", "")
@@ -153,7 +203,23 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
             "(frame, body, time_ms, 25 × (joint, state, x, y, z, px, py))",
             "bad_columns",
         )
-    j_cols = 3 + _N_JOINT_FIELDS * np.arange(len(KINECT_V2_JOINTS))
+    return body, n_partial
+
+
+def _read_frame_table(body: str, j_cols: np.ndarray, path: Path) -> tuple[pd.DataFrame, list[int]]:
+    """Read the frame lines: joint names and state words as text, the rest as float64.
+
+    Returns
+    -------
+    table : pandas.DataFrame, shape (n_frames, _N_FIELDS)
+    num_cols : list of int
+        The numeric columns (frame id, body id, time, per joint x, y, z, px, py).
+
+    Raises
+    ------
+    InputFileError
+        ``non_numeric`` (the first non-numeric cell is named).
+    """
     text_cols = {int(c) for c in np.r_[j_cols, j_cols + 1]}
     num_cols = [c for c in range(_N_FIELDS) if c not in text_cols]
     dtypes = {c: (str if c in text_cols else np.float64) for c in range(_N_FIELDS)}
@@ -168,7 +234,11 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
     except ValueError:
         _raise_first_non_numeric(body, num_cols, path)
         raise
-    n = len(table)
+    return table, num_cols
+
+
+def _check_joint_names(table: pd.DataFrame, j_cols: np.ndarray, path: Path) -> None:
+    """Raise ``bad_columns`` unless every frame names the joints in Kinect v2 SDK order."""
     names = np.char.strip(table.iloc[:, j_cols].to_numpy(dtype=str))
     wrong = names != np.asarray(KINECT_V2_JOINTS)[None, :]
     if wrong.any():
@@ -179,6 +249,16 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
             f"{KINECT_V2_JOINTS[j]!r} (Kinect v2 SDK order)",
             "bad_columns",
         )
+
+
+def _tracking_states(table: pd.DataFrame, j_cols: np.ndarray, path: Path) -> np.ndarray:
+    """Tracking-state codes, shape (n_frames, 25) int8, from the state words.
+
+    Raises
+    ------
+    InputFileError
+        ``bad_state`` (a word other than Tracked, Inferred or NotTracked).
+    """
     words = np.char.strip(table.iloc[:, j_cols + 1].to_numpy(dtype=str))
     vocabulary, inverse = np.unique(words, return_inverse=True)
     codes = np.array([TRACKING_STATES.get(str(w), -1) for w in vocabulary], dtype=np.int64)
@@ -191,34 +271,7 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
             "is not Tracked, Inferred or NotTracked",
             "bad_state",
         )
-    values = table.iloc[:, num_cols].to_numpy(dtype=np.float64)
-    states = states_i.astype(np.int8)
-    per_joint = values[:, 3:].reshape(n, len(KINECT_V2_JOINTS), 5)
-    positions = per_joint[:, :, :3].copy()
-    positions[states == NOT_TRACKED] = np.nan
-    time_ms = values[:, 2]
-    origin = float(time_ms[0]) if np.isfinite(time_ms[0]) else 0.0
-    extra = dict(meta.pop("extra", {}))
-    extra.update(
-        n_frames_raw=n,
-        n_partial_rows_dropped=n_partial,
-        time_origin_ms=origin,
-        first_frame_id=float(values[0, 0]),
-        last_frame_id=float(values[-1, 0]),
-        body_ids=sorted({int(v) for v in values[:, 1] if np.isfinite(v)}),
-    )
-    return Recording(
-        time_s=(time_ms - origin) / 1000.0,
-        positions=positions,
-        states=states,
-        dataset=DATASET,
-        source="irds",
-        source_path=str(path),
-        source_sha256=raw.sha256,
-        kinect_version=2,
-        extra=extra,
-        **meta,
-    )
+    return states_i.astype(np.int8)
 
 
 def _raise_first_non_numeric(body: str, num_cols: list[int], path: Path) -> None:

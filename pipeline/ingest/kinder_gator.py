@@ -11,11 +11,9 @@ import re
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from pipeline.errors import InputFileError
 from pipeline.ingest.kinect_v1 import v1_coordinate_columns, v2_from_v1
-from pipeline.ingest.rawfile import RawText, read_raw_text
+from pipeline.ingest.rawfile import RawText, raw_recording, read_raw_text, time_origin_ms
 from pipeline.ingest.tables import (
     PARTIAL_ROWS_KEY,
     check_columns,
@@ -111,35 +109,34 @@ def recording_from_kinder_gator_text(
         ``malformed``, ``header_only``, ``bad_columns``, ``non_numeric``.
     """
     path = raw.path
-    meta = dict(metadata if metadata is not None else parse_kinder_gator_name(path))
+    meta = metadata if metadata is not None else parse_kinder_gator_name(path)
     frame = parse_csv_text(raw.text, path)
     coord_cols = v1_coordinate_columns()
     check_columns(frame, path, [TIME_COLUMN, *coord_cols], allowed=TRAILING_COLUMNS)
     stamp_ms = numeric_block(frame, [TIME_COLUMN], path)[:, 0]
     xyz = numeric_block(frame, coord_cols, path).reshape(len(frame), 20, 3)
     positions, states = v2_from_v1(xyz)
-    extra = dict(meta.pop("extra", {}))
-    origin = float(stamp_ms[0]) if np.isfinite(stamp_ms[0]) else 0.0
-    extra.update(
-        n_frames_raw=len(frame),
-        time_origin_ms=origin,
-        n_partial_rows_dropped=int(frame.attrs.get(PARTIAL_ROWS_KEY, 0)),
-    )
+    origin = time_origin_ms(stamp_ms)
+    extra = {
+        "n_frames_raw": len(frame),
+        "time_origin_ms": origin,
+        "n_partial_rows_dropped": int(frame.attrs.get(PARTIAL_ROWS_KEY, 0)),
+    }
     if "User-ID" in frame.columns:
         users = frame["User-ID"].dropna().astype(str).unique()
         if len(users) == 1:
             extra["user_id"] = users[0]
-    return Recording(
+    return raw_recording(
+        path,
+        raw.sha256,
+        meta,
         time_s=(stamp_ms - origin) / 1000.0,
         positions=positions,
         states=states,
         dataset=DATASET,
         source="kinder-gator",
-        source_path=str(path),
-        source_sha256=raw.sha256,
         kinect_version=1,
         extra=extra,
-        **meta,
     )
 
 

@@ -10,8 +10,12 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from pipeline.errors import InputFileError
+from pipeline.recording import Recording
 
 #: Bytes inspected for NUL bytes (a text file never holds one).
 _SNIFF_BYTES = 8192
@@ -114,3 +118,77 @@ def check_line_count(raw: RawText, max_frames: int | None) -> None:
             "not one motion — split it into one file per motion",
             "too_long",
         )
+
+
+def time_origin_ms(stamps_ms: np.ndarray) -> float:
+    """The time origin of a recording: its first timestamp, or 0 when that one is missing.
+
+    Parameters
+    ----------
+    stamps_ms : numpy.ndarray, shape (n_frames,)
+        Raw timestamps, milliseconds.
+
+    Returns
+    -------
+    float
+        ``stamps_ms[0]`` if finite, else 0.0 (milliseconds).
+    """
+    return float(stamps_ms[0]) if np.isfinite(stamps_ms[0]) else 0.0
+
+
+def raw_recording(
+    path: str | Path,
+    sha256: str,
+    meta: dict[str, Any],
+    *,
+    time_s: np.ndarray,
+    positions: np.ndarray,
+    states: np.ndarray,
+    dataset: str,
+    source: str,
+    kinect_version: int,
+    extra: dict[str, Any],
+) -> Recording:
+    """Assemble a :class:`Recording` from a parsed raw file (one construction for every reader).
+
+    Parameters
+    ----------
+    path : str or Path
+        The raw file (``source_path`` is ``str(path)``).
+    sha256 : str
+        SHA-256 hex digest of its bytes.
+    meta : dict
+        ``recording_id``, ``subject``, ``motion``, ``repetition`` and optionally
+        ``extra`` (parsed from the file name); not modified.
+    time_s : numpy.ndarray, shape (n_frames,)
+        Seconds since the first frame.
+    positions : numpy.ndarray, shape (n_frames, 25, 3)
+        Joint positions, metres (NaN where not tracked).
+    states : numpy.ndarray, shape (n_frames, 25), int8
+        Tracking states.
+    dataset, source : str
+        Dataset name and source format.
+    kinect_version : int
+        1 or 2.
+    extra : dict
+        Reader facts, appended after ``meta["extra"]`` (keys in this order).
+
+    Returns
+    -------
+    Recording
+    """
+    fields = dict(meta)
+    info = dict(fields.pop("extra", {}))
+    info.update(extra)
+    return Recording(
+        time_s=time_s,
+        positions=positions,
+        states=states,
+        dataset=dataset,
+        source=source,
+        source_path=str(path),
+        source_sha256=sha256,
+        kinect_version=kinect_version,
+        extra=info,
+        **fields,
+    )

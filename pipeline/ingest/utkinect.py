@@ -29,7 +29,7 @@ import pandas as pd
 
 from pipeline.errors import InputFileError
 from pipeline.ingest.kinect_v1 import v2_from_v1
-from pipeline.ingest.rawfile import read_raw_text
+from pipeline.ingest.rawfile import raw_recording, read_raw_text
 from pipeline.recording import Recording
 
 DATASET = "utkinect"
@@ -301,18 +301,16 @@ def recording_from_segment(
         "recording": recording,
         **(extra or {}),
     }
-    return Recording(
-        recording_id=rid,
+    meta = {"recording_id": rid, "subject": subject, "motion": action, "repetition": episode}
+    return raw_recording(
+        path,
+        joints.sha256,
+        meta,
         time_s=joints.frame_ids[inside] / FRAME_RATE_HZ,
         positions=positions,
         states=states,
         dataset=DATASET,
-        subject=subject,
-        motion=action,
-        repetition=episode,
         source="utkinect",
-        source_path=str(path),
-        source_sha256=joints.sha256,
         kinect_version=1,
         extra=info,
     )

@@ -121,6 +121,111 @@ def uniform_grid(t0: float, t1: float, sample_rate_hz: float) -> np.ndarray:
     return t0 + np.arange(n) / sample_rate_hz
 
 
+def _checked_frames(rec: Recording, knots: np.ndarray) -> np.ndarray:
+    """Frames holding at least one knot, shape (n_raw,) bool, after the recording's checks.
+
+    Raises
+    ------
+    InputFileError
+        ``non_increasing_time`` or ``no_valid_samples``.
+    """
+    t = rec.time_s
+    if t.shape[0] > 1 and not np.all(np.diff(t) > 0):
+        raise InputFileError(
+            rec.source_path, "timestamps are not strictly increasing", "non_increasing_time"
+        )
+    frame_any = knots.any(axis=1)
+    if not frame_any.any():
+        raise InputFileError(
+            rec.source_path, "no tracked joint sample in the recording", "no_valid_samples"
+        )
+    return frame_any
+
+
+def _gap_summary(t: np.ndarray, knots: np.ndarray, max_gap_s: float) -> dict[str, Any]:
+    """The longest gap between valid samples and the count of long ones.
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (n_raw,)
+        Sample times, seconds.
+    knots : numpy.ndarray, shape (n_raw, 25), bool
+    max_gap_s : float
+        A gap longer than this is long, seconds.
+
+    Returns
+    -------
+    dict
+        ``max_gap_s`` (seconds, 0 if none), ``max_gap_joint`` ("" if none),
+        ``n_long_gaps`` (over all joints).
+    """
+    gaps = sample_gaps(t, knots)
+    finite = np.isfinite(gaps)
+    if finite.any():
+        flat = int(np.argmax(np.where(finite, gaps, -np.inf)))
+        max_gap = float(gaps.flat[flat])
+        max_gap_joint = KINECT_V2_JOINTS[flat % len(KINECT_V2_JOINTS)]
+    else:
+        max_gap, max_gap_joint = 0.0, ""
+    return {
+        "max_gap_s": max_gap,
+        "max_gap_joint": max_gap_joint,
+        "n_long_gaps": int(np.sum(gaps[finite] > max_gap_s)),
+    }
+
+
+def _spline_joints(
+    t: np.ndarray,
+    raw_positions: np.ndarray,
+    knots: np.ndarray,
+    grid: np.ndarray,
+    missing_threshold_s: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic-spline every joint with ≥ 2 knots onto ``grid`` (joints sharing a mask at once).
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (n_raw,)
+        Sample times, seconds (strictly increasing).
+    raw_positions : numpy.ndarray, shape (n_raw, 25, 3)
+        Joint positions, metres.
+    knots : numpy.ndarray, shape (n_raw, 25), bool
+        Samples used as spline knots.
+    grid : numpy.ndarray, shape (n,)
+        Output times, seconds.
+    missing_threshold_s : float
+        A knot interval longer than this bridges missing samples, seconds.
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (n, 25, 3)
+        Metres; NaN outside a joint's knot span.
+    valid : numpy.ndarray, shape (n, 25), bool
+        Inside the joint's knot span.
+    bridged : numpy.ndarray, shape (n, 25), bool
+        Interpolated across missing samples.
+    """
+    n, n_joints = grid.shape[0], knots.shape[1]
+    positions = np.full((n, n_joints, 3), np.nan)
+    valid = np.zeros((n, n_joints), dtype=bool)
+    bridged = np.zeros((n, n_joints), dtype=bool)
+    usable = np.flatnonzero(knots.sum(axis=0) >= 2)
+    for joints in joints_by_mask(knots, usable):
+        pattern = knots[:, joints[0]]
+        x = t[pattern]
+        inside = np.flatnonzero((grid >= x[0] - _EPS_S) & (grid <= x[-1] + _EPS_S))
+        if inside.size == 0:
+            continue
+        y = raw_positions[pattern][:, joints, :].reshape(x.shape[0], -1)
+        values = cubic_spline(x, y, grid[inside])
+        positions[np.ix_(inside, joints)] = values.reshape(inside.size, joints.size, 3)
+        valid[np.ix_(inside, joints)] = True
+        right = np.clip(np.searchsorted(x, grid[inside]), 1, x.shape[0] - 1)
+        spans = x[right] - x[right - 1]
+        bridged[np.ix_(inside, joints)] = (spans > missing_threshold_s)[:, None]
+    return positions, valid, bridged
+
+
 def resample_recording(
     rec: Recording,
     sample_rate_hz: float = 30.0,
@@ -160,59 +265,21 @@ def resample_recording(
     """
     if sample_rate_hz <= 0:
         raise ValueError(f"sample_rate_hz must be > 0, got {sample_rate_hz}")
-    t = rec.time_s
-    knots = knot_mask(rec, inferred)
-    if t.shape[0] > 1 and not np.all(np.diff(t) > 0):
-        raise InputFileError(
-            rec.source_path, "timestamps are not strictly increasing", "non_increasing_time"
-        )
-    frame_any = knots.any(axis=1)
-    if not frame_any.any():
-        raise InputFileError(
-            rec.source_path, "no tracked joint sample in the recording", "no_valid_samples"
-        )
-    first, last = np.flatnonzero(frame_any)[[0, -1]]
+    t, knots = rec.time_s, knot_mask(rec, inferred)
+    first, last = np.flatnonzero(_checked_frames(rec, knots))[[0, -1]]
     grid = uniform_grid(t[first], t[last], sample_rate_hz)
-    n, n_joints = grid.shape[0], len(KINECT_V2_JOINTS)
-    positions = np.full((n, n_joints, 3), np.nan)
-    valid = np.zeros((n, n_joints), dtype=bool)
-    bridged = np.zeros((n, n_joints), dtype=bool)
-
+    n = grid.shape[0]
     dt_median = float(np.median(np.diff(t))) if t.shape[0] > 1 else 1.0 / sample_rate_hz
-    missing_threshold = MISSING_SAMPLE_FACTOR * dt_median
-    counts = knots.sum(axis=0)
-    usable = np.flatnonzero(counts >= 2)
-    for joints in joints_by_mask(knots, usable):
-        pattern = knots[:, joints[0]]
-        x = t[pattern]
-        inside = np.flatnonzero((grid >= x[0] - _EPS_S) & (grid <= x[-1] + _EPS_S))
-        if inside.size == 0:
-            continue
-        y = rec.positions[pattern][:, joints, :].reshape(x.shape[0], -1)
-        values = cubic_spline(x, y, grid[inside])
-        positions[np.ix_(inside, joints)] = values.reshape(inside.size, joints.size, 3)
-        valid[np.ix_(inside, joints)] = True
-        right = np.clip(np.searchsorted(x, grid[inside]), 1, x.shape[0] - 1)
-        spans = x[right] - x[right - 1]
-        bridged[np.ix_(inside, joints)] = (spans > missing_threshold)[:, None]
-
-    gaps = sample_gaps(t, knots)
-    finite = np.isfinite(gaps)
-    if finite.any():
-        flat = int(np.argmax(np.where(finite, gaps, -np.inf)))
-        max_gap = float(gaps.flat[flat])
-        max_gap_joint = KINECT_V2_JOINTS[flat % n_joints]
-    else:
-        max_gap, max_gap_joint = 0.0, ""
-    tracked = counts >= 2
+    positions, valid, bridged = _spline_joints(
+        t, rec.positions, knots, grid, MISSING_SAMPLE_FACTOR * dt_median
+    )
+    tracked = knots.sum(axis=0) >= 2
     quality: dict[str, Any] = {
         "n_frames_raw": int(t.shape[0]),
         "n_frames": int(n),
         "duration_s": float(grid[-1] - grid[0]),
         "sample_rate_hz": float(sample_rate_hz),
-        "max_gap_s": max_gap,
-        "max_gap_joint": max_gap_joint,
-        "n_long_gaps": int(np.sum(gaps[finite] > max_gap_s)),
+        **_gap_summary(t, knots, max_gap_s),
         "frames_interpolated": int(bridged.any(axis=1).sum()),
         "n_inferred_knots": int(np.sum(knots & (rec.states == INFERRED))),
         "joints_untracked": [KINECT_V2_JOINTS[j] for j in np.flatnonzero(~tracked)],

@@ -253,6 +253,56 @@ def hip_yaw_pitch_estimate(
     return np.clip(gamma, limits[0], limits[1]), estimated
 
 
+def _foot_ankle_pitch(
+    foot: LinkVector | None,
+    n_axis: np.ndarray,
+    gamma: np.ndarray,
+    hip_roll: np.ndarray,
+    hip_knee_pitch: np.ndarray,
+    ok: np.ndarray,
+    offset: float | None,
+    calibration_frames: int,
+) -> np.ndarray:
+    """AnklePitch of ``ankle_mode="foot"``: the foot vector's pitch in the shank frame − AP0.
+
+    Parameters
+    ----------
+    foot : LinkVector
+        Unit ankle → foot vectors in the pelvis frame P, shape (n, 3).
+    n_axis : numpy.ndarray, shape (3,)
+        HipYawPitch axis of the side.
+    gamma, hip_roll, hip_knee_pitch : numpy.ndarray, shape (n,)
+        HipYawPitch, HipRoll and HipPitch + KneePitch, radians.
+    ok : numpy.ndarray, shape (n,), bool
+        Frames whose thigh and shank are valid.
+    offset : float or None
+        AP0, radians; None: the median raw angle over the first ``calibration_frames``
+        valid frames (0 when there are none).
+    calibration_frames : int
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Radians; NaN where the thigh, shank or foot is invalid.
+
+    Raises
+    ------
+    ValueError
+        ``foot`` is None.
+    """
+    if foot is None:
+        raise ValueError("ankle_mode='foot' needs the foot link vector")
+    ok = ok & foot.ok
+    pp = rotate_y(
+        rotate_x(rotate_about_axis(foot.vector, n_axis, -gamma), -hip_roll), -hip_knee_pitch
+    )
+    ap_raw = np.arctan2(-pp[:, 2], pp[:, 0])
+    if offset is None:
+        first = np.flatnonzero(ok)[: max(int(calibration_frames), 1)]
+        offset = float(np.median(ap_raw[first])) if first.size else 0.0
+    return np.where(ok, ap_raw - offset, np.nan)
+
+
 def leg_angles(
     side: str,
     thigh: LinkVector,
@@ -289,8 +339,7 @@ def leg_angles(
         ``"<S>HipRoll"``, ... → ndarray, shape (n,), radians (NaN where invalid).
     """
     t, s = thigh.vector, shank.vector
-    ok_t = thigh.ok
-    ok_ts = ok_t & shank.ok
+    ok_t, ok_ts = thigh.ok, thigh.ok & shank.ok
     n_axis = HIP_YAW_PITCH_AXIS[side]
     g = np.zeros(t.shape[0]) if gamma is None else np.asarray(gamma, dtype=np.float64)
     tp = t if gamma is None else rotate_about_axis(t, n_axis, -g)
@@ -298,25 +347,15 @@ def leg_angles(
     hp = np.arctan2(-tp[:, 0], np.hypot(tp[:, 1], tp[:, 2]))
     kp = np.arccos(_clip1(_dot(t, s)))
     if ankle_mode == "flat":
-        ap = -(hp + kp)
-        ok_ap = ok_ts
+        ap = np.where(ok_ts, -(hp + kp), np.nan)
     elif ankle_mode == "foot":
-        if foot is None:
-            raise ValueError("ankle_mode='foot' needs the foot link vector")
-        pp = rotate_y(rotate_x(rotate_about_axis(foot.vector, n_axis, -g), -hr), -(hp + kp))
-        ap_raw = np.arctan2(-pp[:, 2], pp[:, 0])
-        ok_ap = ok_ts & foot.ok
-        if ankle_pitch_offset is None:
-            first = np.flatnonzero(ok_ap)[: max(int(foot_calibration_frames), 1)]
-            ankle_pitch_offset = float(np.median(ap_raw[first])) if first.size else 0.0
-        ap = ap_raw - ankle_pitch_offset
+        ap = _foot_ankle_pitch(
+            foot, n_axis, g, hr, hp + kp, ok_ts, ankle_pitch_offset, foot_calibration_frames
+        )
     else:
         raise ValueError(f"ankle_mode must be one of {ANKLE_MODES}, got {ankle_mode!r}")
+    hr[~ok_t], hp[~ok_t], kp[~ok_ts] = np.nan, np.nan, np.nan
     ar = -hr
-    for arr in (hr, hp, ar):
-        arr[~ok_t] = np.nan
-    kp[~ok_ts] = np.nan
-    ap = np.where(ok_ap, ap, np.nan)
     return {
         f"{side}HipRoll": hr,
         f"{side}HipPitch": hp,
@@ -362,6 +401,45 @@ def clamp_angles(
     return np.clip(np.asarray(angles, dtype=np.float64), lo, hi)
 
 
+def _both_legs(
+    links: Mapping[str, LinkVector],
+    n: int,
+    hip_yaw_pitch: str,
+    ankle_mode: str,
+    limits: Mapping[str, tuple[float, float]],
+    ankle_pitch_offset: tuple[float, float] | None,
+    foot_calibration_frames: int,
+) -> dict[str, np.ndarray]:
+    """HipYawPitch and the :func:`leg_angles` of both legs (arguments as :func:`nao_angle_array`).
+
+    Returns
+    -------
+    dict
+        ``"<S>HipYawPitch"``, ``"<S>HipRoll"``, ... → ndarray, shape (n,), radians.
+    """
+    out: dict[str, np.ndarray] = {}
+    gamma = None
+    if hip_yaw_pitch == "estimate":
+        legs = {
+            side: (links[f"thigh_{side}"], links[f"shank_{side}"], links[f"foot_{side}"])
+            for side in ("L", "R")
+        }
+        gamma, _ = hip_yaw_pitch_estimate(legs, limits["LHipYawPitch"])
+    for i, side in enumerate(("L", "R")):
+        out[f"{side}HipYawPitch"] = np.zeros(n) if gamma is None else gamma
+        out |= leg_angles(
+            side,
+            links[f"thigh_{side}"],
+            links[f"shank_{side}"],
+            links.get(f"foot_{side}"),
+            gamma,
+            ankle_mode,
+            None if ankle_pitch_offset is None else ankle_pitch_offset[i],
+            foot_calibration_frames,
+        )
+    return out
+
+
 def nao_angle_array(
     positions: np.ndarray,
     valid: np.ndarray | None = None,
@@ -405,25 +483,9 @@ def nao_angle_array(
         for side in ("L", "R"):
             thumb = links[f"thumb_{side}"] if wrist_yaw else None
             out |= arm_angles(side, links[f"upper_arm_{side}"], links[f"forearm_{side}"], thumb)
-        gamma = None
-        if hip_yaw_pitch == "estimate":
-            legs = {
-                side: (links[f"thigh_{side}"], links[f"shank_{side}"], links[f"foot_{side}"])
-                for side in ("L", "R")
-            }
-            gamma, _ = hip_yaw_pitch_estimate(legs, limits["LHipYawPitch"])
-        for i, side in enumerate(("L", "R")):
-            out[f"{side}HipYawPitch"] = np.zeros(n) if gamma is None else gamma
-            out |= leg_angles(
-                side,
-                links[f"thigh_{side}"],
-                links[f"shank_{side}"],
-                links.get(f"foot_{side}"),
-                gamma,
-                ankle_mode,
-                None if ankle_pitch_offset is None else ankle_pitch_offset[i],
-                foot_calibration_frames,
-            )
+        out |= _both_legs(
+            links, n, hip_yaw_pitch, ankle_mode, limits, ankle_pitch_offset, foot_calibration_frames
+        )
     angles = np.column_stack([out[j] for j in NAO_JOINTS])
     return clamp_angles(angles, limits) if clamp else angles
 

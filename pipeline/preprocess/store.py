@@ -190,7 +190,18 @@ def _read(
     schema: pa.Schema,
     recording_ids: Sequence[str] | None,
     columns: Sequence[str] | None,
+    what: str,
 ) -> pd.DataFrame:
+    """Read a partitioned dataset (``what``: "angle" or "skeleton", for the messages).
+
+    Raises
+    ------
+    DataContractError
+        ``root`` does not exist, or unknown columns were requested.
+    """
+    if not root.is_dir():
+        raise DataContractError(f"no {what} dataset at {root}")
+    _check_columns(columns, schema, what)
     known = list(PARTITION_SCHEMA.names) + list(schema.names)
     cols = known if columns is None else list(columns)
     dataset = pads.dataset(
@@ -252,11 +263,7 @@ def read_angles(
     DataContractError
         The folder does not exist, or unknown columns were requested.
     """
-    root = Path(angles_dir)
-    if not root.is_dir():
-        raise DataContractError(f"no angle dataset at {root}")
-    _check_columns(columns, ANGLES_SCHEMA, "angle")
-    return _read(root, ANGLES_SCHEMA, recording_ids, columns)
+    return _read(Path(angles_dir), ANGLES_SCHEMA, recording_ids, columns, "angle")
 
 
 def read_skeleton(
@@ -287,11 +294,7 @@ def read_skeleton(
     DataContractError
         The folder does not exist, or unknown columns were requested.
     """
-    root = Path(skeleton_dir)
-    if not root.is_dir():
-        raise DataContractError(f"no skeleton dataset at {root}")
-    _check_columns(columns, SKELETON_SCHEMA, "skeleton")
-    return _read(root, SKELETON_SCHEMA, recording_ids, columns)
+    return _read(Path(skeleton_dir), SKELETON_SCHEMA, recording_ids, columns, "skeleton")
 
 
 def skeleton_positions(skeleton_df: pd.DataFrame) -> np.ndarray:

@@ -180,14 +180,10 @@ def simulate_recording(
     channels = plan.channels(t)
     body = balanced_skeleton(subj.dims, subj.stance, channels, plan.planted)
     kinect = kinect_from_world(body.positions, placement)
-    if clean:
-        out = None
+    out = None if clean else _sensor_pass(kinect, t, keep, sensor_rng, sensor_model, subj)
+    if out is None:
         positions, states = kinect, np.full(kinect.shape[:2], TRACKED, dtype=np.int8)
     else:
-        out = apply_sensor_model(
-            kinect, sensor_rng, sensor_model, torso_radius=0.4 * subj.dims.shoulder_spacing
-        )
-        out.time_s, out.keep = t, keep
         positions, states = out.positions, out.states
     rec = Recording(
         recording_id=recording_id(subj.label, motion, repetition),
@@ -211,6 +207,40 @@ def simulate_recording(
         },
     )
     return Simulation(rec, subj, plan, placement, t, keep, channels, body, kinect, out)
+
+
+def _sensor_pass(
+    kinect: np.ndarray,
+    t: np.ndarray,
+    keep: np.ndarray,
+    rng: np.random.Generator,
+    sensor_model: SensorModel,
+    subject: Subject,
+) -> SensorOutput:
+    """The sensor artefacts on the noise-free Kinect-frame skeleton, with the frame times.
+
+    Parameters
+    ----------
+    kinect : numpy.ndarray, shape (n_frames, 25, 3)
+        Noise-free joint positions in the camera frame, metres.
+    t, keep : numpy.ndarray, shape (n_frames,)
+        Frame times (seconds) and the frames the sensor delivered.
+    rng : numpy.random.Generator
+        The recording's sensor stream.
+    sensor_model : SensorModel
+    subject : Subject
+        Sets the torso radius of self-occlusion (0.4 × shoulder spacing, metres).
+
+    Returns
+    -------
+    SensorOutput
+        With ``time_s`` and ``keep`` set to ``t`` and ``keep``.
+    """
+    out = apply_sensor_model(
+        kinect, rng, sensor_model, torso_radius=0.4 * subject.dims.shoulder_spacing
+    )
+    out.time_s, out.keep = t, keep
+    return out
 
 
 #: A swing foot whose Ankle, Foot or heel point is more than this from where it is
@@ -481,17 +511,12 @@ def write_corpus(
         subjects, repetitions, seed, motions=chosen, clean=clean, population=population,
         camera=camera, sensor_model=sensor_model,
     ):  # fmt: skip
-        recs = [sim.recording for sim in sims]
-        for sim in sims:
-            rel = f"{sim.recording.recording_id}.csv"
-            write_canonical_csv(sim.recording, out / rel)
-            write_contacts_csv(sim, out / rel)
-            rows.append(manifest_row(sim.recording, rel))
+        rows += _write_simulations(out, sims)
         subject_info.append(subj.to_dict() | {"camera_session": session.to_dict()})
         if progress:
-            frames = sum(r.n_frames for r in recs)
+            frames = sum(sim.recording.n_frames for sim in sims)
             progress(
-                f"synth: {subj.label} ({subj.index}/{subjects}): {len(recs)} recordings, {frames} frames"
+                f"synth: {subj.label} ({subj.index}/{subjects}): {len(sims)} recordings, {frames} frames"
             )
     manifest = write_manifest(rows, out / MANIFEST_FILE)
     params = generator_parameters(
@@ -500,12 +525,27 @@ def write_corpus(
     params["n_recordings"] = len(rows)
     params["subjects_sampled"] = subject_info
     write_json_atomic(out / "generator.json", params)
-    current = {r["path"] for r in rows}
+    _remove_stale_files(out, {r["path"] for r in rows})
+    return manifest
+
+
+def _write_simulations(out: Path, sims: list[Simulation]) -> list[dict]:
+    """Write each simulation's ``<id>.csv`` and ``<id>.contacts.csv``; their manifest rows."""
+    rows = []
+    for sim in sims:
+        rel = f"{sim.recording.recording_id}.csv"
+        write_canonical_csv(sim.recording, out / rel)
+        write_contacts_csv(sim, out / rel)
+        rows.append(manifest_row(sim.recording, rel))
+    return rows
+
+
+def _remove_stale_files(out: Path, current: set[str]) -> None:
+    """Remove ``syn_*.csv`` files (and contact sidecars) of ``out`` not listed in ``current``."""
     for stale in sorted(out.glob("syn_*.csv")):
         stem = stale.name.removesuffix(".csv").removesuffix(".contacts")
         if f"{stem}.csv" not in current and RECORDING_ID_RE.match(stem):
             stale.unlink()
-    return manifest
 
 
 def models_from_settings(settings: SynthSettings) -> dict:

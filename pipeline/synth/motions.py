@@ -116,6 +116,31 @@ class _Style:
         lag = float(self.rep.normal(0.0, 0.04))
         return {f"R_{d}": lag for d in ("sh_elev", "sh_plane", "sh_rot", "elbow", "wrist")}
 
+    def hold_and_return(
+        self,
+        name: str,
+        pose: dict[str, float],
+        move_s: tuple[float, float],
+        hold_s: tuple[float, float],
+    ) -> MotionScript:
+        """Go to ``pose``, hold it, return to rest; the right arm lags (:meth:`arm_delays`).
+
+        ``move_s`` bounds the duration of the way there and of the way back, ``hold_s``
+        that of the hold (seconds, drawn per repetition in that order).
+        """
+        steps = [
+            Step(self.duration(*move_s), pose),
+            Step(self.duration(*hold_s), pose),
+            Step(self.duration(*move_s), {}),
+        ]
+        return MotionScript(
+            name,
+            steps,
+            delays=self.arm_delays(),
+            amplitude=self.amp,
+            half_hearted=self.half_hearted,
+        )
+
 
 def _arm(
     side: str, elev: float, plane: float, rot: float = 0.0, elbow: float = 0.1, wrist: float = 0.0
@@ -184,18 +209,7 @@ def arms_side_raise(
     up = _both_arms_side(st)
     up["trunk_flex"] = subject.rest[CH["trunk_flex"]] + st.s_normal(-1.0, 2.0)
     up["com_shift_y"] = float(rep.normal(0.0, 0.1))
-    steps = [
-        Step(st.duration(0.51, 0.74), up),
-        Step(st.duration(0.2, 0.55), up),
-        Step(st.duration(0.51, 0.74), {}),
-    ]
-    return MotionScript(
-        "arms_side_raise",
-        steps,
-        delays=st.arm_delays(),
-        amplitude=st.amp,
-        half_hearted=st.half_hearted,
-    )
+    return st.hold_and_return("arms_side_raise", up, (0.51, 0.74), (0.2, 0.55))
 
 
 def arms_front_raise(
@@ -214,18 +228,7 @@ def arms_front_raise(
             st.vary(rot),
             max(st.vary(elbow), 0.0),
         )
-    steps = [
-        Step(st.duration(0.51, 0.74), up),
-        Step(st.duration(0.2, 0.55), up),
-        Step(st.duration(0.51, 0.74), {}),
-    ]
-    return MotionScript(
-        "arms_front_raise",
-        steps,
-        delays=st.arm_delays(),
-        amplitude=st.amp,
-        half_hearted=st.half_hearted,
-    )
+    return st.hold_and_return("arms_front_raise", up, (0.51, 0.74), (0.2, 0.55))
 
 
 def arms_overhead(
@@ -245,18 +248,7 @@ def arms_overhead(
         up |= _arm(
             side, e, st.vary(plane, 4.0), st.vary(st.s_normal(10.0, 10.0)), max(st.vary(elbow), 0.0)
         )
-    steps = [
-        Step(st.duration(0.62, 0.86), up),
-        Step(st.duration(0.2, 0.55), up),
-        Step(st.duration(0.62, 0.86), {}),
-    ]
-    return MotionScript(
-        "arms_overhead",
-        steps,
-        delays=st.arm_delays(),
-        amplitude=st.amp,
-        half_hearted=st.half_hearted,
-    )
+    return st.hold_and_return("arms_overhead", up, (0.62, 0.86), (0.2, 0.55))
 
 
 def right_hand_wave(
@@ -320,14 +312,7 @@ def squat(subject: Subject, style: np.random.Generator, rep: np.random.Generator
                 st.vary(st.s_uniform(20.0, 50.0)),
             )
         down |= arm
-    steps = [
-        Step(st.duration(0.7, 1.01), down),
-        Step(st.duration(0.12, 0.39), down),
-        Step(st.duration(0.7, 1.01), {}),
-    ]
-    return MotionScript(
-        "squat", steps, delays=st.arm_delays(), amplitude=st.amp, half_hearted=st.half_hearted
-    )
+    return st.hold_and_return("squat", down, (0.7, 1.01), (0.12, 0.39))
 
 
 def bow(subject: Subject, style: np.random.Generator, rep: np.random.Generator) -> MotionScript:
@@ -350,14 +335,7 @@ def bow(subject: Subject, style: np.random.Generator, rep: np.random.Generator) 
             0.0,
             st.vary(st.s_uniform(5.0, 25.0)),
         )
-    steps = [
-        Step(st.duration(0.62, 0.94), down),
-        Step(st.duration(0.23, 0.62), down),
-        Step(st.duration(0.62, 0.94), {}),
-    ]
-    return MotionScript(
-        "bow", steps, delays=st.arm_delays(), amplitude=st.amp, half_hearted=st.half_hearted
-    )
+    return st.hold_and_return("bow", down, (0.62, 0.94), (0.23, 0.62))
 
 
 def _one_leg(
