@@ -106,7 +106,7 @@ def write_tensor_file(processed_dir: str | Path, settings: Settings) -> dict[str
         No processed, labelled recording in the ledger.
     """
     from pipeline.ingest.ledger import read_ledger
-    from pipeline.preprocess.store import read_angles
+    from pipeline.preprocess.store import read_angles, read_skeleton
     from pipeline.preprocess.tensors import (
         build_tensors,
         labels_and_groups_from_ledger,
@@ -120,7 +120,10 @@ def write_tensor_file(processed_dir: str | Path, settings: Settings) -> dict[str
             f"no processed, labelled recordings in {where.root} to build tensors from"
         )
     frames = read_angles(where.angles, recording_ids=list(labels))
-    ds = build_tensors(frames, labels, groups, settings.tensors)
+    # the resampled positions are kept beside the angles, so that any feature set
+    # (``positions``, ``+vel``) is built from the tensors without a re-ingest
+    skeleton = read_skeleton(where.skeleton, recording_ids=list(labels)) if where.skeleton.exists() else None
+    ds = build_tensors(frames, labels, groups, settings.tensors, skeleton_df=skeleton)
     save_tensors(ds, where.tensors)
     return {
         "n": int(ds.X.shape[0]),
