@@ -17,6 +17,7 @@ from __future__ import annotations
 import io
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -180,8 +181,30 @@ def as_kinect_v1(positions: np.ndarray, states: np.ndarray) -> None:
     states[fill, neck] = states[fill, top]
 
 
+def _tracking_states(states_f: np.ndarray, path: Path) -> np.ndarray:
+    """The state columns as int8, shape (n_frames, 25), after checking each is 0, 1 or 2.
+
+    Raises
+    ------
+    InputFileError
+        ``bad_state``, naming the first bad cell.
+    """
+    bad = ~np.isin(states_f, (NOT_TRACKED, INFERRED, TRACKED))
+    if bad.any():
+        row, j = (int(v[0]) for v in np.nonzero(bad))
+        value = states_f[row, j]
+        what = "missing" if np.isnan(value) else f"{value:g}"
+        raise InputFileError(
+            path,
+            f"tracking state {what} in column {KINECT_V2_JOINTS[j]}_state, data row {row + 1} "
+            "(must be 0, 1 or 2)",
+            "bad_state",
+        )
+    return states_f.astype(np.int8)
+
+
 def recording_from_text(
-    raw: RawText, sensor: str = "", max_frames: int | None = None, **metadata
+    raw: RawText, sensor: str = "", max_frames: int | None = None, **metadata: Any
 ) -> Recording:
     """Parse a canonical CSV already read by :func:`~pipeline.ingest.rawfile.read_raw_text`.
 
@@ -217,18 +240,7 @@ def recording_from_text(
     n, n_c = block.shape[0], 3 * len(KINECT_V2_JOINTS)
     time_s, coords, states_f = block[:, 0], block[:, 1 : 1 + n_c], block[:, 1 + n_c :]
 
-    bad = ~np.isin(states_f, (NOT_TRACKED, INFERRED, TRACKED))
-    if bad.any():
-        row, j = (int(v[0]) for v in np.nonzero(bad))
-        value = states_f[row, j]
-        what = "missing" if np.isnan(value) else f"{value:g}"
-        raise InputFileError(
-            path,
-            f"tracking state {what} in column {KINECT_V2_JOINTS[j]}_state, data row {row + 1} "
-            "(must be 0, 1 or 2)",
-            "bad_state",
-        )
-    states = states_f.astype(np.int8)
+    states = _tracking_states(states_f, path)
     positions = coords.reshape(n, len(KINECT_V2_JOINTS), 3)
     positions[states == NOT_TRACKED] = np.nan
     version = detect_kinect_version(states, sensor, positions)
@@ -384,6 +396,33 @@ def manifest_row_problem(
     return None
 
 
+def _checked_manifest_rows(frame: pd.DataFrame, path: Path) -> pd.Series:
+    """Check the manifest rows; their repetitions as int64 (empty = 0).
+
+    Raises
+    ------
+    InputFileError
+        ``manifest_invalid``: an empty ``recording_id`` or ``path``, or a repetition that
+        is not an integer.
+    """
+    for col in ("recording_id", "path"):
+        empty = np.flatnonzero((frame[col] == "").to_numpy())
+        if empty.size:
+            raise InputFileError(
+                path, f"manifest row {empty[0] + 1} has an empty {col}", "manifest_invalid"
+            )
+    rep = pd.to_numeric(frame["repetition"].replace("", "0"), errors="coerce")
+    bad = np.flatnonzero((rep.isna() | (rep % 1 != 0)).to_numpy())
+    if bad.size:
+        raise InputFileError(
+            path,
+            f"manifest row {bad[0] + 1}: repetition {frame['repetition'].iloc[bad[0]]!r} "
+            "is not an integer",
+            "manifest_invalid",
+        )
+    return rep.astype(np.int64)
+
+
 def read_manifest(path: str | Path) -> pd.DataFrame:
     """Read a ``manifest.csv``.
 
@@ -427,22 +466,7 @@ def read_manifest(path: str | Path) -> pd.DataFrame:
         )
     for col in frame.columns:
         frame[col] = frame[col].astype(str).str.strip()
-    for col in ("recording_id", "path"):
-        empty = np.flatnonzero((frame[col] == "").to_numpy())
-        if empty.size:
-            raise InputFileError(
-                path, f"manifest row {empty[0] + 1} has an empty {col}", "manifest_invalid"
-            )
-    rep = pd.to_numeric(frame["repetition"].replace("", "0"), errors="coerce")
-    bad = np.flatnonzero((rep.isna() | (rep % 1 != 0)).to_numpy())
-    if bad.size:
-        raise InputFileError(
-            path,
-            f"manifest row {bad[0] + 1}: repetition {frame['repetition'].iloc[bad[0]]!r} "
-            "is not an integer",
-            "manifest_invalid",
-        )
-    frame["repetition"] = rep.astype(np.int64)
+    frame["repetition"] = _checked_manifest_rows(frame, path)
     if "sensor" not in frame.columns:
         frame["sensor"] = ""
     base = path.resolve().parent

@@ -81,6 +81,25 @@ def label_file(raw_dir: str | Path, which: str = "original") -> Path:
     return base / LABEL_FILES[which]
 
 
+#: Columns of :func:`read_action_labels`.
+_LABEL_COLUMNS = ("recording", "subject", "episode", "action", "start", "end", "line")
+
+
+def _label_row(
+    recording: re.Match[str], action: str, start: float, end: float, line: int
+) -> dict[str, Any]:
+    """One row of :func:`read_action_labels` (``recording``: the ``s<SS>_e<EE>`` match)."""
+    return {
+        "recording": recording.group(0),
+        "subject": f"s{recording['subject']}",
+        "episode": f"e{recording['episode']}",
+        "action": action,
+        "start": start,
+        "end": end,
+        "line": line,
+    }
+
+
 def read_action_labels(path: str | Path) -> pd.DataFrame:
     """Parse ``actionLabel.txt``.
 
@@ -128,20 +147,8 @@ def read_action_labels(path: str | Path) -> pd.DataFrame:
             raise InputFileError(
                 path, f"line {number}: bounds are not numbers: {line[:40]!r}", "bad_label_file"
             ) from None
-        rows.append(
-            {
-                "recording": current.group(0),
-                "subject": f"s{current['subject']}",
-                "episode": f"e{current['episode']}",
-                "action": seg["action"],
-                "start": start,
-                "end": end,
-                "line": number,
-            }
-        )
-    return pd.DataFrame(
-        rows, columns=["recording", "subject", "episode", "action", "start", "end", "line"]
-    )
+        rows.append(_label_row(current, seg["action"], start, end, number))
+    return pd.DataFrame(rows, columns=list(_LABEL_COLUMNS))
 
 
 def read_utkinect_joints(path: str | Path, max_file_mb: float | None = None) -> UTKinectJoints:
@@ -225,8 +232,51 @@ def _read_utkinect_joints_cached(
 
 
 def segment_recording_id(recording: str, action: str) -> str:
-    """``utk_<recording>_<action>``, e.g. ``utk_s01_e01_walk`` (``utk_<recording>`` without action)."""
+    """``utk_<recording>_<action>``, e.g. ``utk_s01_e01_walk``; ``utk_<recording>`` without action."""
     return f"utk_{recording}_{action}" if action else f"utk_{recording}"
+
+
+def _segment_meta(recording: str, action: str) -> dict[str, Any]:
+    """``recording_id``, ``subject`` (``s01``), ``motion``, ``repetition`` (episode) of a segment."""
+    match = _RECORDING.match(recording)
+    return {
+        "recording_id": segment_recording_id(recording, action),
+        "subject": f"s{match['subject']}" if match else recording,
+        "motion": action,
+        "repetition": int(match["episode"]) if match else 0,
+    }
+
+
+def _segment_frames(
+    frame_ids: np.ndarray, path: Path, recording: str, action: str, start: float, end: float
+) -> np.ndarray:
+    """The frames of a labelled segment, shape (n_lines,) bool (bounds inclusive).
+
+    Raises
+    ------
+    InputFileError
+        ``segment_nan``, ``segment_bounds`` or ``segment_empty``.
+    """
+    if np.isnan(start) or np.isnan(end):
+        raise InputFileError(
+            path,
+            f"segment {action!r} of {recording} has no frame bounds (NaN in the action label file)",
+            "segment_nan",
+        )
+    if end < start:
+        raise InputFileError(
+            path,
+            f"segment {action!r} of {recording} ends ({end:g}) before it starts ({start:g})",
+            "segment_bounds",
+        )
+    inside = (frame_ids >= start) & (frame_ids <= end)
+    if not inside.any():
+        raise InputFileError(
+            path,
+            f"segment {action!r} of {recording} ({start:g}–{end:g}) holds no frame",
+            "segment_empty",
+        )
+    return inside
 
 
 def recording_from_segment(
@@ -268,49 +318,24 @@ def recording_from_segment(
         ``segment_nan`` (NaN bounds), ``segment_bounds`` (end before start) or
         ``segment_empty`` (no frame in the bounds).
     """
-    path = Path(path)
-    rid = segment_recording_id(recording, action)
-    if np.isnan(start) or np.isnan(end):
-        raise InputFileError(
-            path,
-            f"segment {action!r} of {recording} has no frame bounds (NaN in the action label file)",
-            "segment_nan",
-        )
-    if end < start:
-        raise InputFileError(
-            path,
-            f"segment {action!r} of {recording} ends ({end:g}) before it starts ({start:g})",
-            "segment_bounds",
-        )
-    inside = (joints.frame_ids >= start) & (joints.frame_ids <= end)
-    if not inside.any():
-        raise InputFileError(
-            path,
-            f"segment {action!r} of {recording} ({start:g}–{end:g}) holds no frame",
-            "segment_empty",
-        )
+    inside = _segment_frames(joints.frame_ids, Path(path), recording, action, start, end)
     positions, states = v2_from_v1(joints.xyz[inside])
-    match = _RECORDING.match(recording)
-    subject = f"s{match['subject']}" if match else recording
-    episode = int(match["episode"]) if match else 0
-    info = {
-        "segment_start_frame": float(start),
-        "segment_end_frame": float(end),
-        "n_frames_raw": int(inside.sum()),
-        "n_partial_rows_dropped": joints.n_partial_rows_dropped,
-        "recording": recording,
-        **(extra or {}),
-    }
-    meta = {"recording_id": rid, "subject": subject, "motion": action, "repetition": episode}
     return raw_recording(
-        path,
+        Path(path),
         joints.sha256,
-        meta,
+        _segment_meta(recording, action),
         time_s=joints.frame_ids[inside] / FRAME_RATE_HZ,
         positions=positions,
         states=states,
         dataset=DATASET,
         source="utkinect",
         kinect_version=1,
-        extra=info,
+        extra={
+            "segment_start_frame": float(start),
+            "segment_end_frame": float(end),
+            "n_frames_raw": int(inside.sum()),
+            "n_partial_rows_dropped": joints.n_partial_rows_dropped,
+            "recording": recording,
+            **(extra or {}),
+        },
     )

@@ -292,6 +292,52 @@ def _arm(
     out[:, J[f"Thumb{sfx}"]] = wrist + apply(r_hand, [dims.thumb_forward, 0.0, -dims.thumb_along])
 
 
+def _legs(
+    dims: BodyDimensions,
+    stance: Stance,
+    ch: np.ndarray,
+    pelvis: np.ndarray,
+    r_pel: np.ndarray,
+    out: np.ndarray,
+) -> np.ndarray:
+    """Write the hip, knee, ankle and foot joints of both legs into ``out`` (n, 25, 3), metres.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 2, 3)
+        The left and right heel points, metres.
+    """
+    heels = np.empty((ch.shape[0], 2, 3))
+    half_hip = 0.5 * dims.hip_spacing
+    for k, (side, sfx) in enumerate((("L", "Left"), ("R", "Right"))):
+        s = 1.0 if side == "L" else -1.0
+        hip = pelvis + s * half_hip * r_pel[:, :, 1]
+        cols = [CH[f"{side}_{d}"] for d in ("hip_flex", "hip_abd", "hip_rot", "knee", "ankle")]
+        knee, ankle, foot, heel = leg_positions(dims, side, r_pel, hip, stance, ch[:, cols])
+        out[:, J[f"Hip{sfx}"]] = hip
+        out[:, J[f"Knee{sfx}"]] = knee
+        out[:, J[f"Ankle{sfx}"]] = ankle
+        out[:, J[f"Foot{sfx}"]] = foot
+        heels[:, k] = heel
+    return heels
+
+
+def _shoulder_offset(dims: BodyDimensions, side: str, ch: np.ndarray) -> np.ndarray:
+    """Shoulder joint in the thorax frame, shape (n, 3), metres (shrugged as the arm rises)."""
+    n = ch.shape[0]
+    s = 1.0 if side == "L" else -1.0
+    elev = ch[:, CH[f"{side}_sh_elev"]]
+    shrug = SHRUG_FRACTION * dims.stature * np.clip((elev - np.pi / 3) / (2 * np.pi / 3), 0, 1)
+    return np.stack(
+        [
+            np.full(n, dims.shoulder_forward),
+            np.full(n, s * 0.5 * dims.shoulder_spacing),
+            shrug - dims.shoulder_drop,
+        ],
+        axis=1,
+    )
+
+
 def skeleton_positions(
     dims: BodyDimensions,
     stance: Stance,
@@ -322,18 +368,7 @@ def skeleton_positions(
     if r_pel is None:
         r_pel = pelvis_rotation(ch)
     out = np.empty((n, len(KINECT_V2_JOINTS), 3))
-    heels = np.empty((n, 2, 3))
-    half_hip = 0.5 * dims.hip_spacing
-    for k, (side, sfx) in enumerate((("L", "Left"), ("R", "Right"))):
-        s = 1.0 if side == "L" else -1.0
-        hip = pelvis + s * half_hip * r_pel[:, :, 1]
-        cols = [CH[f"{side}_{d}"] for d in ("hip_flex", "hip_abd", "hip_rot", "knee", "ankle")]
-        knee, ankle, foot, heel = leg_positions(dims, side, r_pel, hip, stance, ch[:, cols])
-        out[:, J[f"Hip{sfx}"]] = hip
-        out[:, J[f"Knee{sfx}"]] = knee
-        out[:, J[f"Ankle{sfx}"]] = ankle
-        out[:, J[f"Foot{sfx}"]] = foot
-        heels[:, k] = heel
+    heels = _legs(dims, stance, ch, pelvis, r_pel, out)
     flex, lat = ch[:, CH["trunk_flex"]], ch[:, CH["trunk_lat"]]
     spine_base = pelvis + dims.spine_base_above_hips * r_pel[:, :, 2]
     r_lumbar = r_pel @ rot_y(LUMBAR_SHARE * flex) @ rot_x(-LUMBAR_SHARE * lat)
@@ -348,19 +383,33 @@ def skeleton_positions(
     out[:, J["Neck"]] = neck
     out[:, J["Head"]] = neck + dims.head * r_head[:, :, 2]
     for side in ("L", "R"):
-        s = 1.0 if side == "L" else -1.0
-        elev = ch[:, CH[f"{side}_sh_elev"]]
-        shrug = SHRUG_FRACTION * dims.stature * np.clip((elev - np.pi / 3) / (2 * np.pi / 3), 0, 1)
-        local = np.stack(
-            [
-                np.full(n, dims.shoulder_forward),
-                np.full(n, s * 0.5 * dims.shoulder_spacing),
-                shrug - dims.shoulder_drop,
-            ],
-            axis=1,
-        )
-        _arm(dims, side, r_thorax, spine_shoulder + apply(r_thorax, local), ch, out)
+        shoulder = spine_shoulder + apply(r_thorax, _shoulder_offset(dims, side, ch))
+        _arm(dims, side, r_thorax, shoulder, ch, out)
     return out, heels
+
+
+def _reachable_height(
+    z_req: np.ndarray,
+    pel_xy: np.ndarray,
+    offsets: dict[str, np.ndarray],
+    stance: Stance,
+    planted: tuple[bool, bool],
+    l_max: float,
+) -> np.ndarray:
+    """Pelvis height, shape (n,), metres: ``z_req`` softly capped so planted legs reach.
+
+    ``pel_xy`` (n, 2) is the pelvis position on the floor, ``offsets`` the hip offsets
+    (n, 3) from it per side ("L", "R"), ``l_max`` the longest hip-to-ankle distance, m.
+    """
+    z = z_req
+    for side, is_planted in zip("LR", planted, strict=True):
+        if not is_planted:
+            continue
+        o = offsets[side]
+        horiz = np.linalg.norm(pel_xy + o[:, :2] - stance.ankle(side)[None, :2], axis=1)
+        z_max = stance.ankle(side)[2] + np.sqrt(np.maximum(l_max**2 - horiz**2, 1e-6)) - o[:, 2]
+        z = _smooth_min(z, z_max, REACH_SOFTNESS_M)
+    return z
 
 
 def balanced_skeleton(
@@ -413,16 +462,8 @@ def balanced_skeleton(
     for it in range(n_iter + 1):
         if it:
             pel_xy = pel_xy + (target - com[:, :2]) / 0.9
-        z = z_req
-        for side, is_planted in zip("LR", planted, strict=True):
-            if not is_planted:
-                continue
-            o = offsets[side]
-            horiz = np.linalg.norm(pel_xy + o[:, :2] - stance.ankle(side)[None, :2], axis=1)
-            z_max = stance.ankle(side)[2] + np.sqrt(np.maximum(l_max**2 - horiz**2, 1e-6)) - o[:, 2]
-            z = _smooth_min(z, z_max, REACH_SOFTNESS_M)
         pelvis[:, :2] = pel_xy
-        pelvis[:, 2] = z
+        pelvis[:, 2] = _reachable_height(z_req, pel_xy, offsets, stance, planted, l_max)
         positions, heels = skeleton_positions(dims, stance, ch, pelvis, r_pel)
         com = whole_body_com(positions)
     return BodyState(positions=positions, heels=heels, com=com, com_target=target)

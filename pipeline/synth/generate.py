@@ -172,41 +172,92 @@ def simulate_recording(
         rng_for(seed, Stream.PLACEMENT, subj.index, m, repetition), session, camera
     )
     sensor_rng = rng_for(seed, Stream.SENSOR, subj.index, m, repetition)
-    if clean:
-        t = nominal_times(plan.n_frames, sensor_model.frame_rate_hz)
-        keep = np.ones(plan.n_frames, dtype=bool)
-    else:
-        t, keep = sample_frame_times(plan.n_frames, sensor_rng, sensor_model)
+    t, keep = _frame_times(plan.n_frames, clean, sensor_rng, sensor_model)
     channels = plan.channels(t)
     body = balanced_skeleton(subj.dims, subj.stance, channels, plan.planted)
     kinect = kinect_from_world(body.positions, placement)
     out = None if clean else _sensor_pass(kinect, t, keep, sensor_rng, sensor_model, subj)
-    if out is None:
+    extra = _generator_extra(seed, clean, subj, placement, plan.n_frames, keep)
+    rec = _synthetic_recording(subj, motion, repetition, kinect, out, t, keep, extra)
+    return Simulation(rec, subj, plan, placement, t, keep, channels, body, kinect, out)
+
+
+def _generator_extra(
+    seed: int,
+    clean: bool,
+    subject: Subject,
+    placement: CameraPlacement,
+    n_frames: int,
+    keep: np.ndarray,
+) -> dict:
+    """``Recording.extra`` of a synthetic recording (generator, seed, stature m, camera)."""
+    return {
+        "generator_version": GENERATOR_VERSION,
+        "seed": seed,
+        "clean": clean,
+        "stature_m": subject.dims.stature,
+        "camera": placement.to_dict(),
+        "n_frames_nominal": n_frames,
+        "n_dropped": int((~keep).sum()),
+    }
+
+
+def _frame_times(
+    n_frames: int, clean: bool, rng: np.random.Generator, sensor_model: SensorModel
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frame times (seconds) and delivered frames, shape (n_frames,): nominal when ``clean``."""
+    if clean:
+        return nominal_times(n_frames, sensor_model.frame_rate_hz), np.ones(n_frames, dtype=bool)
+    return sample_frame_times(n_frames, rng, sensor_model)
+
+
+def _synthetic_recording(
+    subject: Subject,
+    motion: str,
+    repetition: int,
+    kinect: np.ndarray,
+    sensed: SensorOutput | None,
+    t: np.ndarray,
+    keep: np.ndarray,
+    extra: dict,
+) -> Recording:
+    """The :class:`Recording` of a simulation: the frames the sensor delivered.
+
+    Parameters
+    ----------
+    subject : Subject
+    motion : str
+    repetition : int
+    kinect : numpy.ndarray, shape (n, 25, 3)
+        Noise-free joints in the camera frame, metres (the recording of a clean run).
+    sensed : SensorOutput or None
+        The sensor's output; None for a clean run (every joint tracked).
+    t, keep : numpy.ndarray, shape (n,)
+        Frame times (seconds) and the frames delivered.
+    extra : dict
+        ``Recording.extra``.
+
+    Returns
+    -------
+    Recording
+    """
+    if sensed is None:
         positions, states = kinect, np.full(kinect.shape[:2], TRACKED, dtype=np.int8)
     else:
-        positions, states = out.positions, out.states
-    rec = Recording(
-        recording_id=recording_id(subj.label, motion, repetition),
+        positions, states = sensed.positions, sensed.states
+    return Recording(
+        recording_id=recording_id(subject.label, motion, repetition),
         time_s=t[keep],
         positions=positions[keep],
         states=states[keep],
         dataset=DATASET,
-        subject=subj.label,
+        subject=subject.label,
         motion=motion,
         repetition=repetition,
         source=SOURCE,
         kinect_version=2,
-        extra={
-            "generator_version": GENERATOR_VERSION,
-            "seed": seed,
-            "clean": clean,
-            "stature_m": subj.dims.stature,
-            "camera": placement.to_dict(),
-            "n_frames_nominal": plan.n_frames,
-            "n_dropped": int((~keep).sum()),
-        },
+        extra=extra,
     )
-    return Simulation(rec, subj, plan, placement, t, keep, channels, body, kinect, out)
 
 
 def _sensor_pass(

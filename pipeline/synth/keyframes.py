@@ -85,6 +85,47 @@ class MotionPlan:
         return ch
 
 
+def _step_timing(
+    script: MotionScript,
+    subject: Subject,
+    rng: np.random.Generator,
+    frame_rate_hz: float,
+    min_frames: int,
+    max_frames: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Step durations (tempo applied) and the idle time before and after, seconds.
+
+    Returns
+    -------
+    durations : numpy.ndarray, shape (n_steps,)
+    idle : numpy.ndarray, shape (2,)
+        Lengthened to reach ``min_frames``; both compressed to stay within ``max_frames``.
+    """
+    tempo = subject.tempo * float(np.clip(rng.normal(1.0, 0.06), 0.85, 1.15))
+    durations = np.array([step.duration for step in script.steps]) * tempo
+    idle = rng.uniform(*IDLE_S, size=2)
+    if rng.random() < LATE_PROB:
+        idle[int(rng.integers(2))] += rng.uniform(*LATE_S)
+    dt = 1.0 / frame_rate_hz
+    total = durations.sum() + idle.sum()
+    if total < (min_frames - 1) * dt:
+        idle += 0.5 * ((min_frames - 1) * dt - total) + 1e-6
+    elif total > (max_frames - 1) * dt:
+        f = ((max_frames - 1) * dt - 1e-6) / total
+        durations, idle = durations * f, idle * f
+    return durations, idle
+
+
+def _sway(subject: Subject, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """Postural sway: amplitude (radians or metres), frequency (Hz), phase, each (N_CHANNELS, 3)."""
+    amp = np.zeros((N_CHANNELS, 3))
+    for name, a in SWAY_AMPLITUDE.items():
+        amp[CH[name]] = a * subject.sway * rng.uniform(0.3, 1.0, 3) / np.sqrt(3.0)
+    freq = rng.uniform(*SWAY_FREQUENCY_HZ, size=(N_CHANNELS, 3))
+    phase = rng.uniform(0.0, 2 * np.pi, size=(N_CHANNELS, 3))
+    return amp, freq, phase
+
+
 def plan_motion(
     script: MotionScript,
     subject: Subject,
@@ -113,18 +154,7 @@ def plan_motion(
     -------
     MotionPlan
     """
-    tempo = subject.tempo * float(np.clip(rng.normal(1.0, 0.06), 0.85, 1.15))
-    durations = np.array([step.duration for step in script.steps]) * tempo
-    idle = rng.uniform(*IDLE_S, size=2)
-    if rng.random() < LATE_PROB:
-        idle[int(rng.integers(2))] += rng.uniform(*LATE_S)
-    dt = 1.0 / frame_rate_hz
-    total = durations.sum() + idle.sum()
-    if total < (min_frames - 1) * dt:
-        idle += 0.5 * ((min_frames - 1) * dt - total) + 1e-6
-    elif total > (max_frames - 1) * dt:
-        f = ((max_frames - 1) * dt - 1e-6) / total
-        durations, idle = durations * f, idle * f
+    durations, idle = _step_timing(script, subject, rng, frame_rate_hz, min_frames, max_frames)
     values = np.tile(subject.rest, (len(script.steps) + 3, 1))
     for k, step in enumerate(script.steps):
         for name, v in step.pose.items():
@@ -136,11 +166,7 @@ def plan_motion(
     delays = np.zeros(N_CHANNELS)
     for name, d in script.delays.items():
         delays[CH[name]] = d
-    amp = np.zeros((N_CHANNELS, 3))
-    for name, a in SWAY_AMPLITUDE.items():
-        amp[CH[name]] = a * subject.sway * rng.uniform(0.3, 1.0, 3) / np.sqrt(3.0)
-    freq = rng.uniform(*SWAY_FREQUENCY_HZ, size=(N_CHANNELS, 3))
-    phase = rng.uniform(0.0, 2 * np.pi, size=(N_CHANNELS, 3))
+    amp, freq, phase = _sway(subject, rng)
     return MotionPlan(
         motion=script.motion,
         key_times=times,

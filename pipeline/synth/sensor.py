@@ -290,6 +290,80 @@ def _pull_into_view(kinect: np.ndarray, outside: np.ndarray) -> np.ndarray:
     return bias * outside[..., None]
 
 
+def _limb_occlusions(
+    kinect_clean: np.ndarray, rng: np.random.Generator, model: SensorModel
+) -> tuple[np.ndarray, np.ndarray]:
+    """Random occlusion episodes of a limb, mostly the one farther from the sensor.
+
+    Parameters
+    ----------
+    kinect_clean : numpy.ndarray, shape (n, 25, 3)
+        Noise-free joints, metres, camera space.
+    rng : numpy.random.Generator
+    model : SensorModel
+        ``occlusion_rate`` (episodes a recording), ``occlusion_far_side_prob``,
+        ``inferred_bias_m``.
+
+    Returns
+    -------
+    episodes : numpy.ndarray, shape (n, 25), bool
+        Frames of each joint inside an episode.
+    directions : numpy.ndarray, shape (25, 3)
+        Each occluded joint's bias vector, metres.
+    """
+    n = kinect_clean.shape[0]
+    left_far = (
+        np.mean(kinect_clean[:, J["ShoulderLeft"], 2] - kinect_clean[:, J["ShoulderRight"], 2]) > 0
+    )
+    episodes = np.zeros((n, N_JOINTS), dtype=bool)
+    ep_dir = np.zeros((N_JOINTS, 3))
+    for _ in range(int(rng.poisson(model.occlusion_rate))):
+        far = rng.random() < model.occlusion_far_side_prob
+        side = "Left" if far == left_far else "Right"
+        limb = "arm" if rng.random() < 0.6 else "leg"
+        length = int(rng.integers(4, 21))
+        start = int(rng.integers(0, max(1, n - length)))
+        d = rng.normal(0.0, 1.0, 3)
+        d *= rng.uniform(0.5, 1.5) * model.inferred_bias_m / np.linalg.norm(d)
+        for j in LIMB_JOINTS[limb]:
+            episodes[start : start + length, J[j + side]] = True
+            ep_dir[J[j + side]] = d
+    return episodes, ep_dir
+
+
+def _spikes(n: int, rng: np.random.Generator, model: SensorModel) -> tuple[np.ndarray, np.ndarray]:
+    """Short single-joint glitches (``spike_rate`` a recording, 1–2 frames each).
+
+    Returns
+    -------
+    spike : numpy.ndarray, shape (n, 25), bool
+    displacement : numpy.ndarray, shape (n, 25, 3)
+        Metres, between ``spike_min_m`` and ``spike_max_m`` in length where ``spike``.
+    """
+    spike = np.zeros((n, N_JOINTS), dtype=bool)
+    spike_disp = np.zeros((n, N_JOINTS, 3))
+    p_joint = SPIKE_WEIGHT / SPIKE_WEIGHT.sum()
+    for _ in range(int(rng.poisson(model.spike_rate))):
+        j = int(rng.choice(N_JOINTS, p=p_joint))
+        start = int(rng.integers(0, n))
+        length = int(rng.integers(1, 3))
+        d = rng.normal(0.0, 1.0, 3)
+        d *= rng.uniform(model.spike_min_m, model.spike_max_m) / np.linalg.norm(d)
+        spike[start : start + length, j] = True
+        spike_disp[start : start + length, j] = d
+    return spike, spike_disp
+
+
+def _drop_tracking(states: np.ndarray, rng: np.random.Generator, model: SensorModel) -> None:
+    """Mark short runs of a losable joint NOT_TRACKED in ``states`` (n, 25), in place."""
+    n = states.shape[0]
+    for _ in range(int(rng.poisson(model.untracked_rate))):
+        j = J[LOSABLE_JOINTS[int(rng.integers(len(LOSABLE_JOINTS)))]]
+        length = int(rng.integers(2, 7))
+        start = int(rng.integers(0, max(1, n - length)))
+        states[start : start + length, j] = NOT_TRACKED
+
+
 def apply_sensor_model(
     kinect_clean: np.ndarray,
     rng: np.random.Generator,
@@ -327,23 +401,7 @@ def apply_sensor_model(
         outside = outside_field_of_view(kinect_clean)
         bias += _pull_into_view(kinect_clean, outside)
         inferred |= outside
-    # random occlusion episodes of a limb (mostly the far one)
-    left_far = (
-        np.mean(kinect_clean[:, J["ShoulderLeft"], 2] - kinect_clean[:, J["ShoulderRight"], 2]) > 0
-    )
-    episodes = np.zeros((n, N_JOINTS), dtype=bool)
-    ep_dir = np.zeros((N_JOINTS, 3))
-    for _ in range(int(rng.poisson(model.occlusion_rate))):
-        far = rng.random() < model.occlusion_far_side_prob
-        side = "Left" if far == left_far else "Right"
-        limb = "arm" if rng.random() < 0.6 else "leg"
-        length = int(rng.integers(4, 21))
-        start = int(rng.integers(0, max(1, n - length)))
-        d = rng.normal(0.0, 1.0, 3)
-        d *= rng.uniform(0.5, 1.5) * model.inferred_bias_m / np.linalg.norm(d)
-        for j in LIMB_JOINTS[limb]:
-            episodes[start : start + length, J[j + side]] = True
-            ep_dir[J[j + side]] = d
+    episodes, ep_dir = _limb_occlusions(kinect_clean, rng, model)
     if episodes.any():
         env = _smooth_envelope(episodes)
         bias += env[..., None] * ep_dir[None]
@@ -351,23 +409,9 @@ def apply_sensor_model(
     sigma = noise_sigma(kinect_clean, model)
     sigma = np.where(inferred[..., None], sigma * model.inferred_noise_factor, sigma)
     noise = sigma * correlated_noise(rng, n, model)
-    spike = np.zeros((n, N_JOINTS), dtype=bool)
-    spike_disp = np.zeros_like(kinect_clean)
-    p_joint = SPIKE_WEIGHT / SPIKE_WEIGHT.sum()
-    for _ in range(int(rng.poisson(model.spike_rate))):
-        j = int(rng.choice(N_JOINTS, p=p_joint))
-        start = int(rng.integers(0, n))
-        length = int(rng.integers(1, 3))
-        d = rng.normal(0.0, 1.0, 3)
-        d *= rng.uniform(model.spike_min_m, model.spike_max_m) / np.linalg.norm(d)
-        spike[start : start + length, j] = True
-        spike_disp[start : start + length, j] = d
+    spike, spike_disp = _spikes(n, rng, model)
     states = np.where(inferred, INFERRED, TRACKED).astype(np.int8)
-    for _ in range(int(rng.poisson(model.untracked_rate))):
-        j = J[LOSABLE_JOINTS[int(rng.integers(len(LOSABLE_JOINTS)))]]
-        length = int(rng.integers(2, 7))
-        start = int(rng.integers(0, max(1, n - length)))
-        states[start : start + length, j] = NOT_TRACKED
+    _drop_tracking(states, rng, model)
     positions = kinect_clean + bias + noise + spike_disp
     positions[states == NOT_TRACKED] = np.nan
     return SensorOutput(
