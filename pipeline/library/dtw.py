@@ -65,6 +65,73 @@ def effective_band(band: float, n: np.ndarray, m: np.ndarray) -> np.ndarray:
     return np.where((n <= 1) | (m <= 1) | (band >= 1.0), np.inf, radius)
 
 
+def _local_costs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distances of every frame pair, shape (p, n_max, m_max), radians.
+
+    All cells at once: ``|a_i − b_j| = sqrt(|a_i|² + |b_j|² − 2 a_i·b_j)`` for ``a`` of
+    shape (p, n_max, k) and ``b`` of shape (p, m_max, k).
+    """
+    sq = (
+        (a * a).sum(-1)[:, :, None] + (b * b).sum(-1)[:, None, :] - 2.0 * (a @ b.transpose(0, 2, 1))
+    )
+    return np.sqrt(np.maximum(sq, 0.0))
+
+
+def _band_rows(
+    d: int, lo: int, hi: int, inv_m: np.ndarray, radius: np.ndarray, slope: np.ndarray
+) -> tuple[int, int]:
+    """Narrow the rows ``lo..hi`` of anti-diagonal ``d`` to those inside some pair's band.
+
+    Row ``i`` is inside pair ``q``'s band when
+    ``(d·inv_m − r)/(inv_n + inv_m) ≤ i ≤ (d·inv_m + r)/(inv_n + inv_m)``; ``inv_m``,
+    ``radius`` and ``slope`` (= ``inv_n + inv_m``) have shape (p,). ``hi < lo`` when none is.
+    """
+    centre = d * inv_m
+    lo = max(lo, int(np.floor(np.min((centre - radius) / slope))))
+    hi = min(hi, int(np.ceil(np.max((centre + radius) / slope))))
+    return lo, hi
+
+
+def _advance(
+    prev2: np.ndarray,
+    prev1: np.ndarray,
+    cost: np.ndarray,
+    i: np.ndarray,
+    inside: np.ndarray,
+    first: bool,
+) -> np.ndarray:
+    """Accumulated symmetric2 cost on the next anti-diagonal.
+
+    Parameters
+    ----------
+    prev2, prev1 : numpy.ndarray, shape (p, n_max + 1)
+        The two previous anti-diagonals, indexed by row + 1 (column 0 is +inf).
+    cost : numpy.ndarray, shape (p, len(i))
+        Local costs of this diagonal's cells (rows ``i``).
+    i : numpy.ndarray of int
+        The rows computed.
+    inside : numpy.ndarray, shape (p, len(i)), bool
+        Cells inside the pair's sequences and band.
+    first : bool
+        The diagonal of cell (0, 0), weighted 2.
+
+    Returns
+    -------
+    numpy.ndarray, shape (p, n_max + 1)
+        +inf outside the band and the rows computed.
+    """
+    cur = np.full(prev1.shape, np.inf)
+    if first:
+        acc = 2.0 * cost
+    else:
+        acc = np.minimum(
+            prev2[:, i] + 2.0 * cost,  # from (i-1, j-1)
+            np.minimum(prev1[:, i], prev1[:, i + 1]) + cost,  # from (i-1, j), (i, j-1)
+        )
+    cur[:, i + 1] = np.where(inside, acc, np.inf)
+    return cur
+
+
 def _dtw_batch(
     a: np.ndarray, na: np.ndarray, b: np.ndarray, nb: np.ndarray, band: float
 ) -> np.ndarray:
@@ -87,11 +154,7 @@ def _dtw_batch(
     """
     p, n_max, _ = a.shape
     m_max = b.shape[1]
-    # Local costs of every cell at once: |a_i − b_j| = sqrt(|a_i|² + |b_j|² − 2 a_i·b_j).
-    sq = (
-        (a * a).sum(-1)[:, :, None] + (b * b).sum(-1)[:, None, :] - 2.0 * (a @ b.transpose(0, 2, 1))
-    )
-    local = np.sqrt(np.maximum(sq, 0.0))
+    local = _local_costs(a, b)
     radius = effective_band(band, na, nb)[:, None]
     inv_n = np.where(na > 1, 1.0 / np.maximum(na - 1, 1), 0.0)[:, None]
     inv_m = np.where(nb > 1, 1.0 / np.maximum(nb - 1, 1), 0.0)[:, None]
@@ -102,16 +165,13 @@ def _dtw_batch(
     prev2 = np.full((p, n_max + 1), np.inf)
     prev1 = np.full((p, n_max + 1), np.inf)
     rows = np.arange(p)
-    # Rows of diagonal d inside some pair's band: |i·inv_n − (d − i)·inv_m| ≤ r
-    # ⇔ (d·inv_m − r)/(inv_n + inv_m) ≤ i ≤ (d·inv_m + r)/(inv_n + inv_m).
+    # Rows of diagonal d inside some pair's band: see _band_rows.
     slope = (inv_n + inv_m)[:, 0]
     finite = np.isfinite(radius[:, 0]) & (slope > 0)
     for d in range(n_max + m_max - 1):
         lo, hi = max(0, d - m_max + 1), min(n_max - 1, d)
         if np.all(finite):
-            centre = d * inv_m[:, 0]
-            lo = max(lo, int(np.floor(np.min((centre - radius[:, 0]) / slope))))
-            hi = min(hi, int(np.ceil(np.max((centre + radius[:, 0]) / slope))))
+            lo, hi = _band_rows(d, lo, hi, inv_m[:, 0], radius[:, 0], slope)
             if hi < lo:
                 prev2, prev1 = prev1, np.full((p, n_max + 1), np.inf)
                 continue
@@ -123,15 +183,7 @@ def _dtw_batch(
             & (j[None, :] < nb[:, None])
             & (np.abs(i[None, :] * inv_n - j[None, :] * inv_m) <= radius)
         )
-        cur = np.full((p, n_max + 1), np.inf)
-        if d == 0:
-            acc = 2.0 * cost
-        else:
-            acc = np.minimum(
-                prev2[:, i] + 2.0 * cost,  # from (i-1, j-1)
-                np.minimum(prev1[:, i], prev1[:, i + 1]) + cost,  # from (i-1, j), (i, j-1)
-            )
-        cur[:, i + 1] = np.where(inside, acc, np.inf)
+        cur = _advance(prev2, prev1, cost, i, inside, first=d == 0)
         done = end_diag == d
         if np.any(done):
             out[done] = cur[rows[done], na[done]]  # cell (na-1, nb-1) sits at index na

@@ -298,6 +298,23 @@ def synthetic_datasets_of(
     return frozenset(out)
 
 
+def _percent_scales(
+    summary: pd.DataFrame, history: pd.DataFrame | None, experiments: pd.DataFrame | None
+) -> dict[str, float]:
+    """Per table, the factor to percent (:func:`percent_scale`; 100 for an absent table)."""
+    return {
+        "summary": percent_scale(summary["mean"]),
+        "history": percent_scale(history[["accuracy", "val_accuracy"]].to_numpy())
+        if history is not None
+        else 100.0,
+        "experiments": percent_scale(
+            experiments[["train_accuracy", "val_accuracy", "test_accuracy"]].to_numpy()
+        )
+        if experiments is not None
+        else 100.0,
+    }
+
+
 def load_report_data(
     reports_dir: str | Path, processed_dir: str | Path, library_dir: str | Path
 ) -> ReportData:
@@ -349,16 +366,6 @@ def load_report_data(
         library=library,
         sources=paths,
     )
-    data.scales = {
-        "summary": percent_scale(summary["mean"]),
-        "history": percent_scale(history[["accuracy", "val_accuracy"]].to_numpy())
-        if history is not None
-        else 100.0,
-        "experiments": percent_scale(
-            experiments[["train_accuracy", "val_accuracy", "test_accuracy"]].to_numpy()
-        )
-        if experiments is not None
-        else 100.0,
-    }
+    data.scales = _percent_scales(summary, history, experiments)
     data.synthetic_datasets = synthetic_datasets_of(ledger, library, set(data.datasets()))
     return data
