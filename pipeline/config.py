@@ -401,8 +401,16 @@ class CNNPlusSettings(_Section):
     depth: int = Field(3, ge=1)
     #: Input time pooling factor (2: 30 Hz → 15 Hz).
     downsample: int = Field(2, ge=1)
+    #: Global pooling: "avg" (masked average) or "avgmax" (average and max concatenated).
+    pooling: str = Field("avg", pattern="^(avg|avgmax)$")
+    #: Resample each sequence's valid frames onto the whole window instead of zero padding.
+    time_normalise: bool = False
     #: Networks in the seed ensemble.
     n_models: int = Field(3, ge=1)
+    #: Test-time mirror: average each sequence's prediction with its left/right mirror's.
+    tta_mirror: bool = True
+    #: Evaluate on only the first this many of ``training.seeds`` (0 = all of them).
+    max_seeds: int = Field(0, ge=0)
     #: Gaussian noise on the standardised inputs (standard deviations).
     jitter: float = Field(0.05, ge=0)
     #: Left/right mirror with label twins.
@@ -458,13 +466,22 @@ class BalanceSettings(_Section):
     #: Newton steps per level (ankles, then hips) of the final full-FK CoM correction.
     correction_steps: int = Field(4, ge=0)
     #: Planned: duration of a minimum-jerk weight transfer onto / off the stance foot, s.
-    transfer_s: float = Field(0.6, gt=0)
-    #: Planned: the double-support CoM target stays this far inside the two-sole hull, m.
-    com_margin_m: float = Field(0.02, ge=0)
+    transfer_s: float = Field(1.0, gt=0)
+    #: Planned: the double-support CoM target stays this far inside the two-sole hull, m
+    #: (servo sag and the torso's angular momentum move the real CoP ~20-30 mm).
+    com_margin_m: float = Field(0.035, ge=0)
     #: Planned: single-support runs shorter than this keep both feet down, s.
     min_single_s: float = Field(0.2, ge=0)
     #: Planned: double support kept at each recording's start and end (lead-in time), s.
     min_lead_s: float = Field(0.5, ge=0)
+    #: Planned: keep every commanded pose inside the robot envelope (pipeline.robot.envelope).
+    envelope: bool = True
+    #: Planned envelope: torso tilt from vertical at most this, degrees (fall: 45).
+    envelope_max_tilt_deg: float = Field(30.0, gt=0, le=90)
+    #: Planned envelope: torso height at least this share of StandInit's (fall: 0.6).
+    envelope_min_height_ratio: float = Field(0.72, gt=0, lt=1)
+    #: Planned envelope: the per-frame leg scale is a running minimum over this window, s.
+    envelope_window_s: float = Field(1.0, gt=0)
     #: Planned: Gaussian smoothing (sigma) of the motion's own CoM, s.
     smooth_s: float = Field(0.1, ge=0)
     #: Planned: most Gauss-Newton iterations of the leg IK per frame.

@@ -165,6 +165,7 @@ def _planned(
                          np.zeros(len(q_in), dtype=bool), angles_df.index)
     report["com_target_x"], report["com_target_y"] = res.plan.target[:, 0], res.plan.target[:, 1]
     report["com_error_m"], report["feet_error_m"] = res.com_error_m, res.feet_error_m
+    report["envelope_scale"] = res.envelope_scale
     return res.q, report
 
 

@@ -78,8 +78,15 @@ class Stance(NamedTuple):
     hull: np.ndarray
 
 
-def nominal_stance(model: RobotModel) -> Stance:
-    """The StandInit stance of ``model``: soles ``2 · HipOffsetY`` apart (100 mm on NAO)."""
+def nominal_stance(model: RobotModel, single_target_x_m: float | None = None) -> Stance:
+    """The StandInit stance of ``model``: soles ``2 · HipOffsetY`` apart (100 mm on NAO).
+
+    ``single_target_x_m``: the single-support CoM target lies this far ahead of the stance
+    ankle's ground projection, on its line (y = 0 in the sole frame); None = the sole's
+    centroid (32 mm ahead, 6 mm outward). Near the ankle axis the stance ankle needs the
+    least torque (the CoM 32 mm ahead costs 1.7 N·m of NAO's ~3 N·m static), and the CoM
+    still stays >= 38 mm from every sole edge.
+    """
     w = 2.0 * model.dims.hip_offset_y
     p_l, p_r = np.array([0.0, w / 2]), np.array([0.0, -w / 2])
     left, right = sole_outline("left") + p_l, sole_outline("right") + p_r
@@ -88,6 +95,8 @@ def nominal_stance(model: RobotModel) -> Stance:
     offset = np.stack([p_l, p_l, p_r])
     centre = np.stack([polygon_centroid(hull[None])[0],
                        polygon_centroid(left[None])[0], polygon_centroid(right[None])[0]])
+    if single_target_x_m is not None:
+        centre[1:] = offset[1:] + [single_target_x_m, 0.0]
     return Stance(w, offset, centre, hull)
 
 

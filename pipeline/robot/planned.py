@@ -36,6 +36,7 @@ from pipeline.robot.com_plan import (
     planned_phases,
     smooth_in_time,
 )
+from pipeline.robot.envelope import envelope_scale, scale_legs, stand_height, torso_pose
 from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
 from pipeline.robot.leg_ik import IK_COLUMNS, IkResult, solve_legs
 from pipeline.robot.model import RobotModel
@@ -45,8 +46,8 @@ from pipeline.robot.support import DOUBLE, points_in_frame, relative_transform
 class PlannedOptions(NamedTuple):
     """Settings of the planned balance (``[balance]`` in pipeline.toml)."""
 
-    transfer_s: float = 0.6
-    com_margin_m: float = 0.02
+    transfer_s: float = 1.0
+    com_margin_m: float = 0.035
     min_single_s: float = 0.2
     min_lead_s: float = 0.5
     smooth_s: float = 0.1
@@ -54,6 +55,11 @@ class PlannedOptions(NamedTuple):
     temporal_passes: int = 2
     swing_clearance_m: float = 0.01
     swing_rise_s: float = 0.15
+    single_target_x_m: float | None = None
+    envelope: bool = True
+    envelope_max_tilt_deg: float = 30.0
+    envelope_min_height_ratio: float = 0.72
+    envelope_window_s: float = 1.0
 
     @classmethod
     def from_settings(cls, settings: object) -> PlannedOptions:
@@ -82,6 +88,7 @@ class PlannedBalance(NamedTuple):
     com_error_m: np.ndarray
     feet_error_m: np.ndarray
     stance: Stance
+    envelope_scale: np.ndarray | None = None
 
 
 def motion_com_world(q: np.ndarray, model: RobotModel) -> np.ndarray:
@@ -181,7 +188,39 @@ def plan_balance(
     model: RobotModel,
     options: PlannedOptions | None = None,
 ) -> PlannedBalance:
-    """Planned balance of an angle matrix (module docstring).
+    """Planned balance inside the robot envelope (:mod:`pipeline.robot.envelope`).
+
+    Plans once (:func:`plan_once`); with ``options.envelope``, where a commanded pose
+    tilts the torso more than ``envelope_max_tilt_deg`` from vertical or lowers it below
+    ``envelope_min_height_ratio`` of StandInit's, the human's legs are scaled towards
+    StandInit (per-frame α, smooth in time) and the balance is planned again.
+    ``envelope_scale`` is α (1 = unchanged).
+    """
+    o = options or PlannedOptions()
+    res = plan_once(q_in, phase_true, time_s, groups, model, o)
+    if not o.envelope:
+        return res._replace(envelope_scale=np.ones(len(q_in)))
+    q0, alpha = enforce_limits(q_in, model), np.ones(len(q_in))
+    for _ in range(3):  # the tilt/height model is first order: at most three refinements
+        tilt, height = torso_pose(res.q, res.phase, model)
+        step = envelope_scale(tilt, height, stand_height(model), time_s, groups,
+                              o.envelope_max_tilt_deg, o.envelope_min_height_ratio, o.envelope_window_s)
+        if np.all(step >= 0.995):
+            break
+        alpha = alpha * step
+        res = plan_once(scale_legs(q0, alpha), phase_true, time_s, groups, model, o)
+    return res._replace(envelope_scale=alpha)
+
+
+def plan_once(
+    q_in: np.ndarray,
+    phase_true: np.ndarray,
+    time_s: np.ndarray,
+    groups: np.ndarray,
+    model: RobotModel,
+    options: PlannedOptions | None = None,
+) -> PlannedBalance:
+    """Planned balance of an angle matrix, one pass (module docstring).
 
     Parameters
     ----------
@@ -199,7 +238,7 @@ def plan_balance(
     PlannedBalance
     """
     o = options or PlannedOptions()
-    stance = nominal_stance(model)
+    stance = nominal_stance(model, o.single_target_x_m)
     q0 = enforce_limits(q_in, model)
     phase = planned_phases(phase_true, time_s, groups, o.min_single_s, o.min_lead_s, 2 * o.transfer_s)
     plan = plan_com(motion_com_world(q0, model), phase, time_s, groups, stance,
@@ -226,4 +265,4 @@ def plan_balance(
     return PlannedBalance(q, phase, plan, com_err, feet_err, stance)
 
 
-__all__ = ["IK_COLUMNS", "PlannedBalance", "PlannedOptions", "blended_reference", "motion_com_world", "plan_balance"]
+__all__ = ["IK_COLUMNS", "PlannedBalance", "PlannedOptions", "blended_reference", "motion_com_world", "plan_balance", "plan_once"]
