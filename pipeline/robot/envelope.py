@@ -33,7 +33,9 @@ LEG_JOINTS: tuple[str, ...] = tuple(j for j in NAO_JOINTS if j[1:4] in ("Hip", "
 _LEG = np.array([j in LEG_JOINTS for j in NAO_JOINTS])
 
 
-def torso_pose(q: np.ndarray, phase: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
+def torso_pose(
+    q: np.ndarray, phase: np.ndarray, model: RobotModel
+) -> tuple[np.ndarray, np.ndarray]:
     """Torso tilt from vertical (deg) and torso-origin height (m) with the reference sole flat.
 
     Parameters
