@@ -2,7 +2,7 @@
 
 Every stage parameter lives here, as a field of a pydantic model: option sets are the
 ``Literal`` aliases of :mod:`pipeline.options`, bounds are ``Field`` constraints and
-cross-field rules are ``model_validator``\\ s. ``load_settings`` rejects unknown keys,
+cross-field rules are ``model_validator`` methods. ``load_settings`` rejects unknown keys,
 wrong types and impossible values with one :class:`~pipeline.errors.ConfigError` that
 names the key. Profiles (``[profiles.<name>.<section>]`` tables in the TOML) are
 applied on top of the base sections, then ``section.key=value`` overrides.
@@ -73,6 +73,14 @@ def _require(ok: bool, message: str) -> None:
         raise ValueError(message)
 
 
+def _require_ordered(section: _Section, *pairs: tuple[str, str], strict: bool = True) -> None:
+    """Require ``lo < hi`` (``≤`` unless ``strict``) for each ``(lo, hi)`` pair of field names."""
+    name, sign = section.section_name, "<" if strict else "≤"
+    for lo, hi in pairs:
+        a, b = getattr(section, lo), getattr(section, hi)
+        _require(a < b if strict else a <= b, f"{name}.{lo} must be {sign} {name}.{hi}")
+
+
 class PathsSettings(_Section):
     """Where data, models and reports live (relative paths are relative to the working dir)."""
 
@@ -140,11 +148,7 @@ class IngestSettings(_Section):
 
     @model_validator(mode="after")
     def _ranges(self) -> IngestSettings:
-        _require(self.z_min_m < self.z_max_m, "ingest.z_min_m must be < ingest.z_max_m")
-        _require(
-            self.min_bone_length_m < self.max_bone_length_m,
-            "ingest.min_bone_length_m must be < ingest.max_bone_length_m",
-        )
+        _require_ordered(self, ("z_min_m", "z_max_m"), ("min_bone_length_m", "max_bone_length_m"))
         return self
 
 
@@ -184,12 +188,13 @@ class SynthSettings(_Section):
 
     @model_validator(mode="after")
     def _ranges(self) -> SynthSettings:
-        for lo, hi in (
+        _require_ordered(
+            self,
             ("stature_min_m", "stature_max_m"),
             ("camera_distance_min_m", "camera_distance_max_m"),
             ("camera_height_min_m", "camera_height_max_m"),
-        ):
-            _require(getattr(self, lo) <= getattr(self, hi), f"synth.{lo} must be ≤ synth.{hi}")
+            strict=False,
+        )
         return self
 
 
@@ -287,8 +292,7 @@ class ContactsSettings(_Section):
 
     @model_validator(mode="after")
     def _hysteresis(self) -> ContactsSettings:
-        _require(self.height_on_m < self.height_off_m, "contacts.height_on_m must be < contacts.height_off_m")
-        _require(self.speed_on_mps < self.speed_off_mps, "contacts.speed_on_mps must be < contacts.speed_off_mps")
+        _require_ordered(self, ("height_on_m", "height_off_m"), ("speed_on_mps", "speed_off_mps"))
         return self
 
 
@@ -333,9 +337,9 @@ class TrainingSettings(_Section):
     #: "kfold", "loso", "fixed", "odd_even", "adults_to_children" (docs/RECOGNITION.md).
     splits: list[SplitKind] = Field(default_factory=lambda: ["subject", "random"], min_length=1)
     #: Methods evaluated (and trained as final models); the peer baseline is "minirocket";
-    #: the own model "cnn_plus" is slow on 2 cores, so only ``--profile benchmark`` adds it.
+    #: the own model is "cnn_plus" (cheap in the default run, see CNNPlusSettings).
     methods: list[Method] = Field(
-        default_factory=lambda: ["cnn", "hmm", "mlp", "minirocket"], min_length=1
+        default_factory=lambda: ["cnn", "hmm", "mlp", "minirocket", "cnn_plus"], min_length=1
     )
     #: Feature sets evaluated (each needs the tensors' raw material; see tensors.feature_set).
     feature_sets: list[str] = Field(default_factory=lambda: ["paper14"], min_length=1)
@@ -382,7 +386,8 @@ class CNNPlusSettings(_Section):
 
     section_name: ClassVar[str] = "cnn_plus"
 
-    epochs: int = Field(80, ge=1)
+    #: Epochs (default run 15; ``--profile benchmark`` / ``paper``: 80).
+    epochs: int = Field(15, ge=1)
     batch_size: int = Field(32, ge=1)
     #: Peak learning rate of the warm-up + cosine schedule (AdamW).
     learning_rate: float = Field(3e-3, gt=0, lt=1)
@@ -390,7 +395,7 @@ class CNNPlusSettings(_Section):
     patience: int = Field(30, ge=0)
     #: Hold out validation subjects for early stopping / checkpoint (false: train on all
     #: training subjects for ``epochs``; the epoch of lowest training loss is kept).
-    use_validation: bool = True
+    use_validation: bool = False
     weight_decay: float = Field(1e-2, ge=0)
     label_smoothing: float = Field(0.1, ge=0, lt=1)
     dropout: float = Field(0.3, ge=0, lt=1)
@@ -405,12 +410,12 @@ class CNNPlusSettings(_Section):
     pooling: str = Field("avg", pattern="^(avg|avgmax)$")
     #: Resample each sequence's valid frames onto the whole window instead of zero padding.
     time_normalise: bool = False
-    #: Networks in the seed ensemble.
-    n_models: int = Field(3, ge=1)
+    #: Networks in the seed ensemble (default run 1; benchmark / paper profiles: 3).
+    n_models: int = Field(1, ge=1)
     #: Test-time mirror: average each sequence's prediction with its left/right mirror's.
     tta_mirror: bool = True
     #: Evaluate on only the first this many of ``training.seeds`` (0 = all of them).
-    max_seeds: int = Field(0, ge=0)
+    max_seeds: int = Field(1, ge=0)
     #: Gaussian noise on the standardised inputs (standard deviations).
     jitter: float = Field(0.05, ge=0)
     #: Left/right mirror with label twins.
@@ -495,8 +500,7 @@ class BalanceSettings(_Section):
 
     @model_validator(mode="after")
     def _ranges(self) -> BalanceSettings:
-        _require(self.realz_min_m < self.realz_max_m, "balance.realz_min_m must be < balance.realz_max_m")
-        _require(self.realy_min_m < self.realy_max_m, "balance.realy_min_m must be < balance.realy_max_m")
+        _require_ordered(self, ("realz_min_m", "realz_max_m"), ("realy_min_m", "realy_max_m"))
         return self
 
 
@@ -507,8 +511,9 @@ class RetimeSettings(_Section):
 
     #: Commanded joint speeds stay below this share of NAO's velocity limits.
     velocity_safety: float = Field(0.8, gt=0, le=1)
-    #: Stated joint acceleration bound, rad/s², on the exported samples.
-    accel_limit_rad_s2: float = Field(50.0, gt=0)
+    #: Stated joint acceleration bound, rad/s², on the exported samples (15: a fast bow's
+    #: torso angular momentum, absent from the cart-table ZMP, tipped the robot at 50).
+    accel_limit_rad_s2: float = Field(15.0, gt=0)
     #: Sample rate of the retimed trajectory, Hz.
     rate_hz: float = Field(30.0, gt=0)
     #: Arms and head low-passed (Gaussian sigma, s) before retiming; the legs are not.

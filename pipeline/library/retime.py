@@ -59,7 +59,7 @@ class RetimeOptions:
     """Bounds and shape of a retimed trajectory (``[retime]`` in pipeline.toml)."""
 
     velocity_safety: float = 0.8
-    accel_limit_rad_s2: float = 50.0
+    accel_limit_rad_s2: float = 15.0
     rate_hz: float = 30.0
     smooth_s: float = 0.05
     min_lead_in_s: float = 1.0

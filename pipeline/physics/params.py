@@ -39,6 +39,9 @@ class PhysicsParams:
     fall_height_ratio: float = 0.6
     #: ... or torso tilted more than this from its pose's upright, degrees.
     fall_tilt_deg: float = 45.0
+    #: Also the issue's literal criterion: the same thresholds against the vertical and
+    #: the settled StandInit height (what an outside check applies to the exported files).
+    literal_fall: bool = True
     #: Verdict margins: a pass needs the torso above this height share and below this tilt.
     pass_height_ratio: float = 0.75
     pass_tilt_deg: float = 25.0

@@ -140,6 +140,19 @@ def _fallen(
     return ratio, tilt
 
 
+def _literal(sens: np.ndarray, t_rec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The literal fall signals: torso height over its settled height, tilt from vertical (deg).
+
+    The settled height is the torso's at the end of the settle (the last frame before
+    playback, the StandInit pose).
+    """
+    z = sens[:, _OFFSETS["torso_pos"]][:, 2]
+    i0 = max(int(np.searchsorted(t_rec, 0.0)) - 1, 0)
+    vertical = np.broadcast_to([0.0, 0.0, 1.0], (len(z), 3))
+    up = metrics.tilt_error_deg(sens[:, _OFFSETS["torso_quat"]], vertical)
+    return z / z[i0], up
+
+
 def _run(mj_model, state0: np.ndarray, ctrl: np.ndarray, ref: dict, p: PhysicsParams) -> np.ndarray:
     """Roll out ``ctrl`` (m, nu) in one-second chunks; recorded sensor rows (k, nsensor)."""
     import mujoco
@@ -228,6 +241,9 @@ def _result(
     t_rec = t_rec[:k]
     ratio, tilt = _fallen(sens, {key: v[:k] for key, v in ref.items()}, p)
     i_fall = metrics.fall_index(ratio, tilt, p.fall_height_ratio, p.fall_tilt_deg)
+    if p.literal_fall and k:
+        i_abs = metrics.fall_index(*_literal(sens, t_rec), p.fall_height_ratio, p.fall_tilt_deg)
+        i_fall = i_abs if i_fall < 0 or 0 <= i_abs < i_fall else i_fall
     end = k if i_fall < 0 else i_fall
     play = (t_rec >= 0) & (np.arange(k) < end)
     force = np.stack(

@@ -101,3 +101,18 @@ def test_short_lifts_are_artefacts_not_steps():
     lifted = lifted_feet(df, np.zeros((60, 24)), robot_model(), 0.02, 0.2, t)
     assert not lifted[:, 0].any()
     assert list(np.flatnonzero(lifted[:, 1])) == list(range(30, 45))
+
+
+def test_literal_fall_signals_use_the_vertical_and_the_settled_height():
+    """The issue's literal criterion: tilt from vertical, height over the settled stand."""
+    from pipeline.physics.playback import _OFFSETS, _literal
+
+    width = max(s.stop for s in _OFFSETS.values())
+    sens = np.zeros((4, width))
+    t_rec = np.array([-0.02, -0.01, 0.5, 1.0])
+    sens[:, _OFFSETS["torso_pos"]] = [[0, 0, 0.33], [0, 0, 0.32], [0, 0, 0.25], [0, 0, 0.16]]
+    half = np.radians(50.0) / 2  # frame 3: 50 deg about y
+    sens[:, _OFFSETS["torso_quat"]] = [[1, 0, 0, 0]] * 3 + [[np.cos(half), 0, np.sin(half), 0]]
+    ratio, tilt = _literal(sens, t_rec)
+    assert np.allclose(ratio, [0.33 / 0.32, 1.0, 0.25 / 0.32, 0.5])
+    assert np.allclose(tilt, [0, 0, 0, 50.0], atol=1e-9)
