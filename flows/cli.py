@@ -43,7 +43,7 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``kinect-nao`` argument parser: common options and one subcommand per module."""
+    """Return the ``kinect-nao`` argument parser: common options and one subcommand per module."""
     parser = argparse.ArgumentParser(
         prog="kinect-nao",
         description="Kinect skeleton recordings → NAO motion recognition, ABTN balance and a motion library.",

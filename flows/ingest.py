@@ -31,7 +31,7 @@ def ingest_flow(
     settings: Settings, raw_dir: str, source: str, out_dir: str, label_set: str | None = None
 ) -> dict[str, Any]:
     """Ingest every raw item of ``raw_dir``; write the ledger and the effective config."""
-    from pipeline.ingest.ledger import ledger_counts, ledger_frame, write_ledger
+    from pipeline.ingest.accounting import write_accounted_ledger
     from pipeline.ingest.sources import discover
 
     out = Path(out_dir)
@@ -45,11 +45,8 @@ def ingest_flow(
     for fut in futures:
         rows.extend(fut.result())
         progress.step()
-    from pipeline.ingest.accounting import check_accounting
-
-    check_accounting(source, raw_dir, ledger_frame(rows))  # raw files seen = processed + quarantined
-    path = write_ledger(rows, layout.ProcessedLayout(out).ledger)
-    counts = ledger_counts(ledger_frame(rows))
+    # raw files seen = processed + quarantined, then the ledger
+    path, counts = write_accounted_ledger(source, raw_dir, rows, layout.ProcessedLayout(out).ledger)
     say(f"[ingest] {counts}")
     return {"ledger": str(path), "counts": counts}
 

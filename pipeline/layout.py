@@ -189,7 +189,7 @@ class MetricsLayout:
         return self.root / CONFUSION_FILE
 
     def by_dataset(self, dataset: str) -> MetricsLayout:
-        """The per-dataset folder the train flow writes before merging."""
+        """Return the per-dataset folder the train flow writes before merging."""
         return MetricsLayout(self.root / BY_DATASET_DIR / dataset)
 
 

@@ -42,7 +42,7 @@ def _alive(pid: int) -> bool:
 
 
 def read_lock(path: str | Path) -> dict[str, Any] | None:
-    """The holder recorded in a lock file (None when absent or unreadable)."""
+    """Return the holder recorded in a lock file (None when absent or unreadable)."""
     try:
         holder = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):

@@ -65,7 +65,7 @@ TaskRunner = Literal["thread", "dask"]
 
 
 def options_of(alias: Any) -> tuple[str, ...]:
-    """The values of a ``Literal`` alias, in declaration order.
+    """Return the values of a ``Literal`` alias, in declaration order.
 
     Parameters
     ----------

@@ -80,7 +80,7 @@ class Recording:
         return float(self.time_s[-1] - self.time_s[0]) if self.n_frames else 0.0
 
     def metadata(self) -> dict[str, Any]:
-        """The scalar metadata as a plain dict (for ledgers and manifests)."""
+        """Return the scalar metadata as a plain dict (for ledgers and manifests)."""
         return {
             "recording_id": self.recording_id,
             "dataset": self.dataset,

@@ -17,12 +17,15 @@ from __future__ import annotations
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pipeline.atomic import write_with_atomic
 from pipeline.errors import DataContractError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def _unreadable(path: Path, what: str, exc: BaseException) -> DataContractError:
@@ -91,8 +94,8 @@ def load_torch_weights(path: str | Path) -> dict[str, Any]:
         raise _unreadable(path, "torch weights file", exc) from None
 
 
-def read_parquet(path: str | Path, columns: list[str] | None = None):
-    """A Parquet file as a pandas DataFrame, with a clear error for a bad file."""
+def read_parquet(path: str | Path, columns: list[str] | None = None) -> pd.DataFrame:
+    """Return a Parquet file as a pandas DataFrame, with a clear error for a bad file."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -111,7 +114,7 @@ _ACTIVATIONS = ("identity", "logistic", "tanh", "relu")
 
 
 def mlp_to_arrays(pipeline: Any) -> dict[str, np.ndarray]:
-    """A fitted ``StandardScaler`` → ``MLPClassifier`` pipeline as plain arrays.
+    """Return a fitted ``StandardScaler`` → ``MLPClassifier`` pipeline as plain arrays.
 
     Returns
     -------
@@ -178,6 +181,7 @@ class ArrayMLP:
 
     @property
     def n_inputs(self) -> int:
+        """Number of input features."""
         return int(self.mean.size)
 
     def predict_proba(self, X: np.ndarray) -> np.ndarray:

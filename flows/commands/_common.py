@@ -32,7 +32,7 @@ def add_allow_outside_raw(parser: argparse.ArgumentParser) -> None:
 
 
 def dataset_name(value: str) -> str:
-    """argparse type of ``--dataset``: a plain name (it names output folders)."""
+    """Argparse type of ``--dataset``: a plain name (it names output folders)."""
     from pipeline.ingest.canonical import unsafe_name
 
     problem = unsafe_name(value) or ("is empty" if not value.strip() else None)
@@ -55,7 +55,7 @@ def settings_from(args: argparse.Namespace) -> Settings:
 
 
 def output_folders(settings: Settings) -> list[str]:
-    """The configured output folders a flow may write (each locked while it runs)."""
+    """Return the configured output folders a flow may write (each locked while it runs)."""
     paths = settings.paths
     return [paths.processed_dir, paths.models_dir, paths.reports_dir]
 

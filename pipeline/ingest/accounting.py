@@ -9,11 +9,18 @@ means a bug lost a recording: the command must fail instead of reporting success
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
 from pipeline.errors import PipelineError
-from pipeline.ingest.ledger import PROCESSED, QUARANTINED
+from pipeline.ingest.ledger import (
+    PROCESSED,
+    QUARANTINED,
+    ledger_counts,
+    ledger_frame,
+    write_ledger,
+)
 
 
 class AccountingError(PipelineError):
@@ -21,7 +28,7 @@ class AccountingError(PipelineError):
 
 
 def raw_files_on_disk(source: str, raw_dir: str | Path) -> set[str]:
-    """The raw files of ``source`` under ``raw_dir``, resolved (links followed).
+    """Return the raw files of ``source`` under ``raw_dir``, resolved (links followed).
 
     canonical: every ``*.csv`` except ``manifest.csv`` and ``<id>.contacts.csv``
     sidecars; kinder-gator: ``*.csv``;
@@ -90,3 +97,36 @@ def check_accounting(source: str, raw_dir: str | Path, ledger: pd.DataFrame) -> 
         "processed": processed,
         "quarantined": quarantined,
     }
+
+
+def write_accounted_ledger(
+    source: str, raw_dir: str | Path, rows: list[dict[str, Any]], path: str | Path
+) -> tuple[Path, dict[str, Any]]:
+    """Check the accounting of an ingest run, then write its ledger.
+
+    Parameters
+    ----------
+    source : str
+        The source format.
+    raw_dir : str or Path
+        The raw folder ingested.
+    rows : list of dict
+        One ledger row per raw item (discovery rows and batch rows).
+    path : str or Path
+        The ledger file (``recordings.parquet``).
+
+    Returns
+    -------
+    path : Path
+        The ledger written.
+    counts : dict
+        :func:`~pipeline.ingest.ledger.ledger_counts` of the ledger.
+
+    Raises
+    ------
+    AccountingError
+        Raw files seen ≠ processed + quarantined (the ledger is then not written).
+    """
+    check_accounting(source, raw_dir, ledger_frame(rows))
+    written = write_ledger(rows, path)
+    return written, ledger_counts(ledger_frame(rows))

@@ -42,7 +42,7 @@ _V2_ONLY_IDX = np.array([KINECT_V2_JOINTS.index(j) for j in V2_ONLY_JOINTS])
 
 
 def canonical_columns() -> list[str]:
-    """The canonical CSV header, in order."""
+    """Return the canonical CSV header, in order."""
     cols = ["time_s"]
     for j in KINECT_V2_JOINTS:
         cols += [f"{j}_x", f"{j}_y", f"{j}_z", f"{j}_state"]
@@ -110,7 +110,7 @@ def write_manifest(rows: Iterable[dict], manifest_path: str | Path) -> Path:
 
 
 def manifest_row(rec: Recording, relative_path: str) -> dict:
-    """The manifest row describing ``rec`` stored at ``relative_path``."""
+    """Return the manifest row describing ``rec`` stored at ``relative_path``."""
     return {
         "recording_id": rec.recording_id,
         "path": relative_path,
@@ -139,7 +139,7 @@ def write_recordings(recs: Sequence[Recording], out_dir: str | Path, subdir: str
 def detect_kinect_version(
     states: np.ndarray, sensor: str = "", positions: np.ndarray | None = None
 ) -> int:
-    """The Kinect version a canonical file was recorded with.
+    """Return the Kinect version a canonical file was recorded with.
 
     Parameters
     ----------
@@ -182,7 +182,7 @@ def as_kinect_v1(positions: np.ndarray, states: np.ndarray) -> None:
 
 
 def _tracking_states(states_f: np.ndarray, path: Path) -> np.ndarray:
-    """The state columns as int8, shape (n_frames, 25), after checking each is 0, 1 or 2.
+    """Return the state columns as int8, shape (n_frames, 25), after checking each is 0, 1 or 2.
 
     Raises
     ------
@@ -321,15 +321,15 @@ def read_canonical_csv(
 
 
 def outside_root(path: str | Path, root: str | Path) -> Path | None:
-    """The resolved ``path`` when it lies outside ``root`` (both with symlinks resolved), else None."""
+    """Return the resolved ``path`` when it lies outside ``root`` (both with symlinks resolved), else None."""
     resolved = Path(path).resolve()
     return None if resolved.is_relative_to(Path(root).resolve()) else resolved
 
 
 def unsafe_name(name: str) -> str | None:
-    """Why ``name`` cannot be used in an output path (ids and labels name files and folders).
+    r"""Say why ``name`` cannot be used in an output path (ids and labels name files and folders).
 
-    Returns None for a safe name: no ``/`` or ``\\``, not ``.`` or ``..``, no control
+    Returns None for a safe name: no ``/`` or ``\``, not ``.`` or ``..``, no control
     characters. (Empty is not judged here.)
     """
     if "/" in name or "\\" in name:

@@ -167,7 +167,7 @@ def recording_from_irds_text(raw: RawText, metadata: dict[str, Any] | None = Non
 
 
 def _frame_body(raw: RawText) -> tuple[str, int]:
-    """The frame lines of an IRDS file (version header and parentheses dropped).
+    """Return the frame lines of an IRDS file (version header and parentheses dropped).
 
     Returns
     -------
@@ -310,7 +310,7 @@ def read_irds_raw(path: str | Path, max_file_mb: float | None = None) -> Recordi
 
 
 def irds_files(raw_dir: str | Path) -> list[Path]:
-    """The raw files: ``raw_dir/RawDataCopy/*.txt`` if that folder exists, else ``raw_dir/*.txt``."""
+    """Return the raw files: ``raw_dir/RawDataCopy/*.txt`` if that folder exists, else ``raw_dir/*.txt``."""
     raw_dir = Path(raw_dir)
     base = raw_dir / "RawDataCopy" if (raw_dir / "RawDataCopy").is_dir() else raw_dir
     return sorted(p for p in base.glob("*.txt") if p.is_file())

@@ -36,7 +36,7 @@ LABEL_SET_DATASET: Mapping[str, str] = MappingProxyType({"kg10": "kinder-gator"}
 
 
 def label_for(motion: str, label_set: str | None) -> str:
-    """The recognition class of ``motion`` under ``label_set``.
+    """Return the recognition class of ``motion`` under ``label_set``.
 
     Parameters
     ----------
@@ -61,5 +61,5 @@ def label_for(motion: str, label_set: str | None) -> str:
 
 
 def label_set_classes(label_set: str) -> list[str]:
-    """The sorted class names of a label set."""
+    """Return the sorted class names of a label set."""
     return sorted(set(LABEL_SETS[label_set].values()))

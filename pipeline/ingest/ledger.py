@@ -96,7 +96,7 @@ def ledger_row(
     reason_code: str = "",
     reason: str = "",
 ) -> dict[str, Any]:
-    """The ledger row of a recording (processed, or read but failing validation).
+    """Return the ledger row of a recording (processed, or read but failing validation).
 
     ``n_frames_raw`` and ``n_duplicates_dropped`` come from ``rec.extra``
     (set by the readers and by validation); ``label`` defaults to
@@ -119,7 +119,7 @@ def ledger_row(
 
 
 def quarantine_row(metadata: Mapping[str, Any], reason_code: str, reason: str) -> dict[str, Any]:
-    """A quarantined row for something that could not be read at all.
+    """Return a quarantined row for something that could not be read at all.
 
     Parameters
     ----------
@@ -177,7 +177,7 @@ def ledger_frame(rows_or_df: Iterable[Mapping[str, Any]] | pd.DataFrame) -> pd.D
 
 
 def ledger_table(frame: pd.DataFrame) -> pa.Table:
-    """The ledger as an Arrow table with ``LEDGER_SCHEMA`` (+ inferred types for extra columns)."""
+    """Return the ledger as an Arrow table with ``LEDGER_SCHEMA`` (+ inferred types for extra columns)."""
     frame = ledger_frame(frame)
     fixed = pa.Table.from_pandas(
         frame[list(LEDGER_COLUMNS)], schema=LEDGER_SCHEMA, preserve_index=False
@@ -219,8 +219,25 @@ def read_ledger(path: str | Path) -> pd.DataFrame:
     return ledger_frame(frame)
 
 
+def processed_by_motion(ledger: pd.DataFrame) -> dict[str, list[str]]:
+    """Return the processed recordings of a ledger, grouped by motion.
+
+    Parameters
+    ----------
+    ledger : pandas.DataFrame
+        A ledger (``status``, ``motion``, ``recording_id``).
+
+    Returns
+    -------
+    dict
+        Motion → sorted recording ids, motions in sorted order.
+    """
+    ok = ledger[ledger["status"] == PROCESSED]
+    return {m: sorted(g["recording_id"]) for m, g in ok.groupby("motion", sort=True)}
+
+
 def ledger_counts(frame: pd.DataFrame) -> dict[str, Any]:
-    """Counts for the end-of-ingest summary.
+    """Return the counts for the end-of-ingest summary.
 
     Returns
     -------
@@ -243,7 +260,7 @@ def ledger_counts(frame: pd.DataFrame) -> dict[str, Any]:
 
 
 def format_counts(counts: Mapping[str, Any]) -> str:
-    """A short multi-line summary of :func:`ledger_counts` for the terminal."""
+    """Return a short multi-line summary of :func:`ledger_counts` for the terminal."""
     lines = [
         f"{counts['total']} recordings: {counts['processed']} processed "
         f"({counts['labelled']} labelled), {counts['quarantined']} quarantined"

@@ -121,7 +121,7 @@ def check_line_count(raw: RawText, max_frames: int | None) -> None:
 
 
 def time_origin_ms(stamps_ms: np.ndarray) -> float:
-    """The time origin of a recording: its first timestamp, or 0 when that one is missing.
+    """Return the time origin of a recording: its first timestamp, or 0 when that one is missing.
 
     Parameters
     ----------

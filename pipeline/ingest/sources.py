@@ -89,7 +89,7 @@ def read_items(path: str | Path) -> dict[str, RawItem]:
 
 
 def dataset_name(source: str, raw_dir: str | Path, label_set: str | None) -> str:
-    """The short dataset name used in output folders and metric tables.
+    """Return the short dataset name used in output folders and metric tables.
 
     The label set's name when there is one (``kg10``); for canonical data the one
     ``dataset`` its manifests name (``synthetic`` for the generated corpus), else the raw
@@ -486,7 +486,7 @@ def _read_utkinect(item: RawItem, settings: IngestSettings) -> Recording:
 
 
 def _read_utkinect_file(path: Path, settings: IngestSettings) -> Recording:
-    """A whole UTKinect joints file as one unlabelled recording."""
+    """Return a whole UTKinect joints file as one unlabelled recording."""
     joints = utkinect.read_utkinect_joints(path, settings.max_file_mb)
     return utkinect.recording_from_segment(
         joints, path, path.stem.removeprefix("joints_"), "", -np.inf, np.inf
@@ -543,7 +543,7 @@ if set(ADAPTERS) != set(SOURCES):  # pragma: no cover - a format added to one pl
 
 
 def _settings_for(source: str, settings: IngestSettings) -> IngestSettings:
-    """The validation settings of a format (its own minimum length)."""
+    """Return the validation settings of a format (its own minimum length)."""
     min_frames = ADAPTERS[source].min_frames(settings)
     if min_frames == settings.min_frames:
         return settings

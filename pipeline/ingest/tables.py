@@ -25,7 +25,7 @@ PARTIAL_ROWS_KEY = "n_partial_rows_dropped"
 
 
 def delimiter_problem(header: str) -> str | None:
-    """A one-line reason when a header line is delimited by something else than commas.
+    """Return a one-line reason when a header line is delimited by something else than commas.
 
     Parameters
     ----------
@@ -183,7 +183,7 @@ def check_columns(
 
 
 def numeric_block(frame: pd.DataFrame, columns: Sequence[str], path: str | Path) -> np.ndarray:
-    """The given columns as one float64 array, refusing non-numeric cells.
+    """Return the given columns as one float64 array, refusing non-numeric cells.
 
     Empty cells become NaN (they are allowed: a not-tracked joint may be empty).
     ``inf``/``-inf`` are kept (the validator decides whether they are used).

@@ -68,14 +68,14 @@ class UTKinectJoints:
 
 
 def joints_file(raw_dir: str | Path, recording: str) -> Path:
-    """The joints file of recording ``s<SS>_e<EE>`` under ``raw_dir`` (or ``raw_dir/joints``)."""
+    """Return the joints file of recording ``s<SS>_e<EE>`` under ``raw_dir`` (or ``raw_dir/joints``)."""
     raw_dir = Path(raw_dir)
     base = raw_dir / "joints" if (raw_dir / "joints").is_dir() else raw_dir
     return base / f"joints_{recording}.txt"
 
 
 def label_file(raw_dir: str | Path, which: str = "original") -> Path:
-    """The action label file (``which`` = "original" or "modified") under ``raw_dir``."""
+    """Return the action label file (``which`` = "original" or "modified") under ``raw_dir``."""
     raw_dir = Path(raw_dir)
     base = raw_dir / "joints" if (raw_dir / "joints").is_dir() else raw_dir
     return base / LABEL_FILES[which]
@@ -250,7 +250,7 @@ def _segment_meta(recording: str, action: str) -> dict[str, Any]:
 def _segment_frames(
     frame_ids: np.ndarray, path: Path, recording: str, action: str, start: float, end: float
 ) -> np.ndarray:
-    """The frames of a labelled segment, shape (n_lines,) bool (bounds inclusive).
+    """Return the frames of a labelled segment, shape (n_lines,) bool (bounds inclusive).
 
     Raises
     ------

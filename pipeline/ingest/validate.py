@@ -89,7 +89,7 @@ def _fail(rec: Recording, reason: str, code: str) -> InputFileError:
 
 
 def setting(settings: IngestSettings, name: str) -> float:
-    """An ingest threshold: the settings field if it exists, else ``PLAUSIBILITY_DEFAULTS``."""
+    """Return an ingest threshold: the settings field if it exists, else ``PLAUSIBILITY_DEFAULTS``."""
     return getattr(settings, name, PLAUSIBILITY_DEFAULTS[name])
 
 
@@ -167,7 +167,7 @@ def check_frame_count(rec: Recording, settings: IngestSettings) -> None:
 
 
 def check_finite_tracked(rec: Recording, settings: IngestSettings) -> None:
-    """A tracked or inferred joint must hold finite coordinates (``nan_tracked``)."""
+    """Check that a tracked or inferred joint holds finite coordinates (``nan_tracked``)."""
     bad = (rec.states != NOT_TRACKED) & ~np.isfinite(rec.positions).all(axis=-1)
     if bad.any():
         frames, joints = np.nonzero(bad)
@@ -318,7 +318,7 @@ def still_steps(rec: Recording, tol_m: float) -> np.ndarray:
 
 
 def check_frozen(rec: Recording, settings: IngestSettings) -> None:
-    """The skeleton is never constant for over ``max_frozen_s``, nor all along (``frozen``)."""
+    """Check that the skeleton is never constant for over ``max_frozen_s``, nor all along (``frozen``)."""
     if rec.n_frames < 3:
         return
     tol = setting(settings, "frozen_tol_m")
@@ -385,7 +385,7 @@ def check_speed(rec: Recording, settings: IngestSettings) -> None:
 
 
 def torso_forward_z(rec: Recording) -> np.ndarray:
-    """z component (Kinect camera space) of the upper-torso forward axis x_T per frame.
+    """Z component (Kinect camera space) of the upper-torso forward axis x_T per frame.
 
     x_T = y_T × z_T with z_T = unit(SpineShoulder − SpineMid) and y_T the
     orthogonalised unit(ShoulderLeft − ShoulderRight) (reference/mapping.md §1.3).
@@ -431,7 +431,7 @@ def swap_steps(rec: Recording) -> np.ndarray:
 
 
 def check_mirrored(rec: Recording, settings: IngestSettings) -> None:
-    """The torso faces the sensor, and left/right never swap part-way (``mirrored``, mapping.md §1.5)."""
+    """Check that the torso faces the sensor and that left/right never swap part-way (``mirrored``, mapping.md §1.5)."""
     if not settings.mirror_check:
         return
     fz = torso_forward_z(rec)

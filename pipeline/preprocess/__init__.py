@@ -1,5 +1,7 @@
-"""Preprocessing: cubic-spline resampling, human → NAO joint-angle mapping,
-Savitzky-Golay smoothing, the angle store and the recogniser tensors.
+"""Preprocessing: resampling, human → NAO angle mapping, smoothing, store, tensors.
+
+Cubic-spline resampling, the human → NAO joint-angle mapping, Savitzky-Golay
+smoothing, the angle store and the recogniser tensors.
 
 Modules (each a set of pure functions; see ``docs/PREPROCESS.md`` for the rules):
 

@@ -69,7 +69,7 @@ class Floor:
         return np.asarray(points, dtype=np.float64) @ self.normal + self.offset_m
 
     def to_row(self) -> dict[str, Any]:
-        """The ``floors.parquet`` columns (without ``recording_id``)."""
+        """Return the ``floors.parquet`` columns (without ``recording_id``)."""
         nx, ny, nz = (float(v) for v in self.normal)
         return {"normal_x": nx, "normal_y": ny, "normal_z": nz,
                 "offset_m": float(self.offset_m), "source": self.source}  # fmt: skip
@@ -147,7 +147,7 @@ def _joint(p: np.ndarray, name: str) -> np.ndarray:
 
 
 def upright_frames(positions: np.ndarray, upright_fraction: float = 0.3) -> np.ndarray:
-    """The most upright frames: the longest mid-ankle → SpineShoulder vectors.
+    """Return the most upright frames: the longest mid-ankle → SpineShoulder vectors.
 
     Parameters
     ----------
@@ -173,7 +173,7 @@ def upright_frames(positions: np.ndarray, upright_fraction: float = 0.3) -> np.n
 
 
 def body_up(positions: np.ndarray, upright_fraction: float = 0.3) -> np.ndarray:
-    """The body's "up" direction in camera space, from its most upright frames.
+    """Return the body's "up" direction in camera space, from its most upright frames.
 
     Parameters
     ----------
@@ -258,8 +258,10 @@ def _cell_lows(xy: np.ndarray, h: np.ndarray, cell_m: float, q: float) -> np.nda
 
 
 def _tilted_normal(points: np.ndarray, up: np.ndarray, settings: ContactsSettings) -> np.ndarray:
-    """Tilt ``up`` to the plane through the lowest foot samples when they span at least
-    ``floor_min_extent_m`` in both floor directions."""
+    """Tilt ``up`` to the plane through the lowest foot samples, if they are wide enough.
+
+    They are when they span at least ``floor_min_extent_m`` in both floor directions.
+    """
     e1 = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 0.0, 1.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(up, e1)
@@ -288,7 +290,7 @@ def fit_floor(
     settings: ContactsSettings | None = None,
     up: np.ndarray | None = None,
 ) -> Floor:
-    """A per-recording floor plane from the skeleton (``source="fit"``).
+    """Return a per-recording floor plane from the skeleton (``source="fit"``).
 
     Parameters
     ----------
@@ -328,7 +330,7 @@ def fit_floor(
 
 
 def sdk_floor(plane: Any) -> Floor | None:
-    """A Kinect SDK ``FloorClipPlane`` (x, y, z, w) as a :class:`Floor`, if usable.
+    """Return a Kinect SDK ``FloorClipPlane`` (x, y, z, w) as a :class:`Floor`, if usable.
 
     Parameters
     ----------

@@ -149,7 +149,7 @@ def _joint_valid(valid: np.ndarray | None, n: int, names: tuple[str, ...]) -> np
 def body_frame(
     positions: np.ndarray, joints: tuple[str, str, str, str], valid: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A body frame from an up vector (primary) and a left vector (orthogonalised).
+    """Return a body frame from an up vector (primary) and a left vector (orthogonalised).
 
     Parameters
     ----------
@@ -191,7 +191,7 @@ def link_vectors(
     names: tuple[str, ...] | None = None,
     pelvis_up: str = "auto",
 ) -> dict[str, LinkVector]:
-    """The link vectors of mapping.md §1.5, each in its body frame.
+    """Return the link vectors of mapping.md §1.5, each in its body frame.
 
     Parameters
     ----------

@@ -60,7 +60,7 @@ class Resampled:
 
 
 def knot_mask(rec: Recording, inferred: str = "use") -> np.ndarray:
-    """Samples usable as spline knots, shape (T, 25), bool.
+    """Return the samples usable as spline knots, shape (T, 25), bool.
 
     Tracked samples (state 2), plus inferred ones (state 1) when ``inferred="use"``;
     non-finite coordinates are never knots.
@@ -143,7 +143,7 @@ def _checked_frames(rec: Recording, knots: np.ndarray) -> np.ndarray:
 
 
 def _gap_summary(t: np.ndarray, knots: np.ndarray, max_gap_s: float) -> dict[str, Any]:
-    """The longest gap between valid samples and the count of long ones.
+    """Return the longest gap between valid samples and the count of long ones.
 
     Parameters
     ----------

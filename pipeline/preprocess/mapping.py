@@ -75,7 +75,7 @@ def input_joints(
     wrist_yaw: bool = False,
     pelvis_up: str = "SpineMid",
 ) -> dict[str, tuple[str, ...]]:
-    """The Kinect v2 joints each NAO angle needs (its validity gate, mapping.md §3.1).
+    """Return the Kinect v2 joints each NAO angle needs (its validity gate, mapping.md §3.1).
 
     Parameters
     ----------
@@ -210,7 +210,7 @@ def hip_yaw_pitch_estimate(
     legs: Mapping[str, tuple[LinkVector, LinkVector, LinkVector | None]],
     limits: tuple[float, float] = NAO_V5_LIMITS["LHipYawPitch"],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The shared HipYawPitch γ that lines NAO's knee axis up with the human's (§2.5).
+    """Return the shared HipYawPitch γ that lines NAO's knee axis up with the human's (§2.5).
 
     Parameters
     ----------

@@ -70,7 +70,7 @@ def float32_limits(
 
 
 def pelvis_up_for(rec: Recording, settings: PreprocessSettings) -> str:
-    """The pelvis-frame up joint for a recording: ``v1_pelvis_up`` for Kinect v1 sources."""
+    """Return the pelvis-frame up joint for a recording: ``v1_pelvis_up`` for Kinect v1 sources."""
     return settings.v1_pelvis_up if rec.kinect_version == 1 else settings.pelvis_up
 
 
@@ -196,7 +196,7 @@ def angle_frame(
     angles: np.ndarray,
     contacts: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> pd.DataFrame:
-    """The angle table of one recording (``FRAME_COLUMNS``).
+    """Return the angle table of one recording (``FRAME_COLUMNS``).
 
     Parameters
     ----------
@@ -228,7 +228,7 @@ def angle_frame(
 
 
 def skeleton_frame(recording_id: str, time_s: np.ndarray, positions: np.ndarray) -> pd.DataFrame:
-    """The skeleton table of one recording (skeleton store, ``SKELETON_COLUMNS``).
+    """Return the skeleton table of one recording (skeleton store, ``SKELETON_COLUMNS``).
 
     Parameters
     ----------

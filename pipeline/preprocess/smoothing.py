@@ -31,7 +31,7 @@ def _check(window: int, order: int, short_rule: str) -> None:
 
 
 def savgol_window_used(n: int, window: int = 13, order: int = 5, short_rule: str = "shrink") -> int:
-    """The window :func:`savgol_smooth` applies to a sequence of ``n`` frames.
+    """Return the window :func:`savgol_smooth` applies to a sequence of ``n`` frames.
 
     Returns
     -------

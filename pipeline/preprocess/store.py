@@ -298,7 +298,7 @@ def read_skeleton(
 
 
 def skeleton_positions(skeleton_df: pd.DataFrame) -> np.ndarray:
-    """The joint positions of skeleton rows as an array.
+    """Return the joint positions of skeleton rows as an array.
 
     Parameters
     ----------

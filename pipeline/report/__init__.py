@@ -19,7 +19,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     # Lazy, so ``python -m pipeline.report.check`` does not import the module twice.
     if name == "check_report_in_browser":
         from pipeline.report.check import check_report_in_browser

@@ -12,7 +12,7 @@ ArtifactValue = str | list[dict[str, str]]
 
 
 def report_tables_for_artifacts(data: ReportData) -> list[tuple[str, ArtifactValue]]:
-    """The report's main tables as Prefect artifact payloads.
+    """Return the report's main tables as Prefect artifact payloads.
 
     Parameters
     ----------

@@ -67,7 +67,7 @@ def find_chromium(chromium: str | None = None) -> str:
 def chromium_command(
     browser: str, index_html: Path, user_data_dir: str | Path, budget_ms: int = 5000
 ) -> list[str]:
-    """The headless Chromium command line that dumps ``index_html``'s DOM after it has loaded."""
+    """Return the headless Chromium command line that dumps ``index_html``'s DOM after it has loaded."""
     return [
         browser,
         "--headless",

@@ -51,9 +51,9 @@ class Section:
     blocks: list[Block] = field(default_factory=list)
 
     def figures(self) -> list[FigureRef]:
-        """The figures of this section, in order."""
+        """Return the figures of this section, in order."""
         return [b for b in self.blocks if isinstance(b, FigureRef)]
 
     def tables(self) -> list[Table]:
-        """The tables of this section, in order."""
+        """Return the tables of this section, in order."""
         return [b for b in self.blocks if isinstance(b, Table)]

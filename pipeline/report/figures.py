@@ -44,7 +44,7 @@ def set_title(fig: Figure, title: str) -> None:
 
 
 def title_of(fig: Figure) -> str:
-    """The figure's title as one line (wrapping undone)."""
+    """Return the figure's title as one line (wrapping undone)."""
     return fig.get_suptitle().replace("\n", " ").replace("\u00a0", " ")
 
 

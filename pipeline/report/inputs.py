@@ -11,8 +11,10 @@ from pipeline.atomic import write_with_atomic
 
 
 def combine_ledgers(processed_root: str | Path, out_dir: str | Path) -> Path:
-    """Concatenate every dataset's ledger (``<processed>/<dataset>/recordings.parquet``)
-    into ``out_dir/recordings.parquet`` so the report's dataset summary covers them all.
+    """Concatenate every dataset's ledger into one, for the report's dataset summary.
+
+    Every ``<processed>/<dataset>/recordings.parquet`` goes into
+    ``out_dir/recordings.parquet``, so that the dataset summary covers them all.
 
     Each ledger's rows are named after their processed dataset (``kg10``, not the
     adapter's ``kinder-gator``) so the dataset summary lines up with the metric tables.

@@ -90,7 +90,7 @@ class ReportData:
 
 
 def is_synthetic_name(dataset: str) -> bool:
-    """``True`` when a dataset's name says it is synthetic (``"synthetic"``, ``"synthetic-v2"``)."""
+    """Return ``True`` when a dataset's name says it is synthetic (``"synthetic"``, ``"synthetic-v2"``)."""
     return "synthetic" in str(dataset).lower()
 
 
@@ -226,7 +226,7 @@ def is_png(path: Path) -> bool:
 
 
 def find_balance_figures(balance_dir: Path) -> tuple[list[Path], list[str]]:
-    """The robot stage's PNGs in ``balance_dir``: (valid PNGs sorted by name, rejected names)."""
+    """Return the robot stage's PNGs in ``balance_dir``: (valid PNGs sorted by name, rejected names)."""
     if not balance_dir.is_dir():
         return [], []
     good: list[Path] = []

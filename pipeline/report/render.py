@@ -46,7 +46,7 @@ def _html_inline(text: str) -> Markup:
 
 @lru_cache(maxsize=1)
 def _environment() -> Environment:
-    """The report's Jinja2 environment (templates in ``pipeline/report/templates``)."""
+    """Return the report's Jinja2 environment (templates in ``pipeline/report/templates``)."""
     env = Environment(
         loader=FileSystemLoader(str(_TEMPLATES)),
         autoescape=False,  # every output is escaped by ``finalize`` (html.escape, as before)
@@ -71,7 +71,7 @@ def _environment() -> Environment:
 def render_markdown(
     title: str, sections: list[Section], banner: Paragraph | None, generated_utc: str
 ) -> str:
-    """The report as Markdown (GitHub flavour).
+    """Return the report as Markdown (GitHub flavour).
 
     Parameters
     ----------
@@ -104,8 +104,10 @@ def render_markdown(
 def render_html(
     title: str, sections: list[Section], banner: Paragraph | None, generated_utc: str
 ) -> str:
-    """The report as one HTML page (``templates/report.html.j2``: inline CSS and script;
-    figures by relative path)."""
+    """Return the report as one HTML page.
+
+    ``templates/report.html.j2``: inline CSS and script; figures by relative path.
+    """
     env = _environment()
     return env.get_template("report.html.j2").render(
         title=title,
@@ -123,7 +125,7 @@ def render_table_html(table: Table) -> str:
 
 
 def default_title(data: ReportData) -> str:
-    """The default title; says "SYNTHETIC data" when every recognition result is synthetic."""
+    """Return the default title; says "SYNTHETIC data" when every recognition result is synthetic."""
     datasets = set(data.summary["dataset"])
     if datasets and all(data.is_synthetic(d) for d in datasets):
         return f"{DEFAULT_TITLE} — {SYNTHETIC_LABEL}"

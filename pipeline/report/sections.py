@@ -9,7 +9,9 @@ section ends with a "Source" note naming the files (and their SHA-256) its numbe
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pipeline.atomic import write_bytes_atomic
 from pipeline.report import figures as figs
@@ -20,6 +22,9 @@ from pipeline.report.document import Block, FigureRef, Heading, Paragraph, Secti
 from pipeline.report.load import SYNTHETIC_LABEL, ReportData, is_synthetic_name, sha256_of
 from pipeline.report.paper import PAPER_CITATION, PAPER_LABEL
 from pipeline.report.physics import physics_blocks
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 NOT_RUN = "Not run in this configuration"
 
@@ -34,7 +39,7 @@ def display_path(data: ReportData, path: Path) -> str:
 
 
 def source_note(data: ReportData, *keys: str) -> Paragraph:
-    """A "Source:" paragraph naming the input files of ``keys`` (with a short SHA-256 or "absent")."""
+    """Return a "Source:" paragraph naming the input files of ``keys`` (with a short SHA-256 or "absent")."""
     parts = []
     for k in keys:
         p = data.sources[k]
@@ -46,7 +51,7 @@ def source_note(data: ReportData, *keys: str) -> Paragraph:
 
 
 def not_run(data: ReportData, key: str, what: str = "") -> Paragraph:
-    """The "not run in this configuration" paragraph for a missing input."""
+    """Return the "not run in this configuration" paragraph for a missing input."""
     lead = f"{what}: " if what else ""
     return Paragraph(
         f"{lead}{NOT_RUN} (`{display_path(data, data.sources[key])}` not found).", kind="not-run"
@@ -57,12 +62,12 @@ def _label(data: ReportData, dataset: str) -> str:
     return tb.dataset_label(dataset, data.is_synthetic(dataset))
 
 
-def _figure(fig_dir: Path, name: str, fig, caption: str) -> FigureRef:
+def _figure(fig_dir: Path, name: str, fig: Figure, caption: str) -> FigureRef:
     figs.save_figure(fig, fig_dir / name)
     return FigureRef(src=f"figures/{name}", caption=caption)
 
 
-def _sorted_datasets(data: ReportData, names) -> list[str]:
+def _sorted_datasets(data: ReportData, names: Iterable[str]) -> list[str]:
     return sorted(set(names), key=lambda d: (data.is_synthetic(d), d))
 
 
@@ -373,7 +378,7 @@ def build_sections(data: ReportData, fig_dir: Path) -> list[Section]:
 
 
 def synthetic_banner(data: ReportData) -> Paragraph | None:
-    """A warning paragraph when any dataset in the report is synthetic."""
+    """Return a warning paragraph when any dataset in the report is synthetic."""
     synth = [d for d in data.datasets() if data.is_synthetic(d)]
     if not synth:
         return None

@@ -57,7 +57,7 @@ def fmt_int(x: Any) -> str:
 
 
 def fmt_pct(x: Any, scale: float = 100.0, nd: int = 2) -> str:
-    """A fraction (``scale=100``) or a percentage (``scale=1``) shown in percent."""
+    """Return a fraction (``scale=100``) or a percentage (``scale=1``) shown in percent."""
     return fmt_num(float(x) * scale, nd) if _finite(x) else MISSING
 
 
@@ -80,7 +80,7 @@ def dataset_label(dataset: str, synthetic: bool) -> str:
 
 
 def method_label(method: str) -> str:
-    """A method's display name, with the paper's name where it differs (``mlp`` → ``MLP (paper: NN)``)."""
+    """Return a method's display name, with the paper's name where it differs (``mlp`` → ``MLP (paper: NN)``)."""
     key = method_key(method)
     if key == "mlp":
         return f"{method} (paper: NN)"
@@ -161,7 +161,7 @@ class Table:
     note: str = ""
 
     def to_markdown(self) -> str:
-        """A GitHub-flavoured Markdown table preceded by its bold caption."""
+        """Return a GitHub-flavoured Markdown table preceded by its bold caption."""
         out = [f"**Table: {_md_escape(self.caption)}**", ""]
         out.append("| " + " | ".join(_md_escape(c) for c in self.columns) + " |")
         out.append("|" + "|".join("---" for _ in self.columns) + "|")
@@ -182,7 +182,7 @@ class Table:
         return "\n".join(out) + "\n"
 
     def to_html(self) -> str:
-        """An HTML ``<table>`` with a ``<caption>``, header and body (all text escaped)."""
+        """Return an HTML ``<table>`` with a ``<caption>``, header and body (all text escaped)."""
         from pipeline.report.render import render_table_html
 
         return render_table_html(self)
@@ -198,7 +198,7 @@ class Table:
 
 
 def labeller(data: ReportData) -> Callable[[str], str]:
-    """A function dataset → its label (" — SYNTHETIC data" appended where synthetic)."""
+    """Return a function dataset → its label (" — SYNTHETIC data" appended where synthetic)."""
     return lambda d: dataset_label(d, data.is_synthetic(d))
 
 

@@ -31,7 +31,7 @@ from pipeline.report.tables import (
 
 
 def status_table(data: ReportData) -> Table:
-    """Recordings per dataset and status (every raw file has one ledger row)."""
+    """Tabulate the recordings per dataset and status (every raw file has one ledger row)."""
     ledger = data.ledger
     assert ledger is not None
     counts = ledger.groupby(["dataset", "status"]).size().unstack(fill_value=0)
@@ -113,7 +113,7 @@ def length_table(data: ReportData) -> Table | None:
 
 
 def class_counts_table(data: ReportData) -> Table:
-    """Processed recordings per dataset and recognition class (``label``, else ``motion``)."""
+    """Tabulate the processed recordings per dataset and recognition class (``label``, else ``motion``)."""
     ledger = data.ledger
     assert ledger is not None
     col = "label" if "label" in ledger else "motion" if "motion" in ledger else None

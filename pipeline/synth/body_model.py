@@ -58,6 +58,7 @@ class Stance:
     com_forward: float
 
     def ankle(self, side: str) -> np.ndarray:
+        """Ankle position of ``side`` ("L" or "R") on the floor, shape (3,), metres."""
         return self.ankle_left if side == "L" else self.ankle_right
 
     def foot_yaw(self, side: str) -> float:

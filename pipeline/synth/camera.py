@@ -53,6 +53,7 @@ class CameraPlacement:
     roll: float
 
     def to_dict(self) -> dict[str, float]:
+        """Return the fields as a JSON-ready dict (rounded to 6 decimals)."""
         return {k: round(float(v), 6) for k, v in asdict(self).items()}
 
 
@@ -83,6 +84,7 @@ class CameraModel:
     lateral_max_m: float = 0.25
 
     def to_dict(self) -> dict[str, float]:
+        """Return the fields as a dict (for ``generator.json``)."""
         return asdict(self)
 
 
@@ -113,7 +115,7 @@ def sample_session(
 def repetition_placement(
     rng: np.random.Generator, session: CameraPlacement, model: CameraModel | None = None
 ) -> CameraPlacement:
-    """The subject steps back to her mark between repetitions: ±5 cm, ±6° of yaw (within ±``user_yaw_max_deg``)."""
+    """Step the subject back to her mark between repetitions: ±5 cm, ±6° of yaw (within ±``user_yaw_max_deg``)."""
     yaw_max = np.deg2rad((model or CameraModel()).user_yaw_max_deg)
     return CameraPlacement(
         distance=session.distance + float(rng.uniform(-0.05, 0.05)),
@@ -152,5 +154,5 @@ def kinect_from_world(points: np.ndarray, placement: CameraPlacement) -> np.ndar
 
 
 def floor_normal_kinect(placement: CameraPlacement) -> np.ndarray:
-    """The floor's up direction in Kinect camera space (what the SDK calls the floor clip plane normal), shape (3,)."""
+    """Return the floor's up direction in Kinect camera space (what the SDK calls the floor clip plane normal), shape (3,)."""
     return camera_rotation(placement) @ np.array([0.0, 0.0, 1.0])

@@ -13,6 +13,7 @@ import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -115,7 +116,7 @@ def _check_motion(motion: str) -> int:
 
 
 def plan_for(seed: int, subject: Subject, motion: str, repetition: int) -> MotionPlan:
-    """The keyframe plan of one repetition (cheap: no body, no sensor)."""
+    """Return the keyframe plan of one repetition (cheap: no body, no sensor)."""
     m = _check_motion(motion)
     style_rng = rng_for(seed, Stream.MOTION_STYLE, subject.index, m)
     rep_rng = rng_for(seed, Stream.REPETITION, subject.index, m, repetition)
@@ -221,7 +222,7 @@ def _synthetic_recording(
     keep: np.ndarray,
     extra: dict,
 ) -> Recording:
-    """The :class:`Recording` of a simulation: the frames the sensor delivered.
+    """Return the :class:`Recording` of a simulation: the frames the sensor delivered.
 
     Parameters
     ----------
@@ -268,7 +269,7 @@ def _sensor_pass(
     sensor_model: SensorModel,
     subject: Subject,
 ) -> SensorOutput:
-    """The sensor artefacts on the noise-free Kinect-frame skeleton, with the frame times.
+    """Return the sensor artefacts on the noise-free Kinect-frame skeleton, with the frame times.
 
     Parameters
     ----------
@@ -302,7 +303,7 @@ CONTACT_CSV_COLUMNS = ("frame_time_s", "contact_left", "contact_right")
 
 
 def ground_truth_contacts(sim: Simulation, tolerance_m: float = CONTACT_TOLERANCE_M) -> np.ndarray:
-    """The generator's own foot contacts, per nominal frame.
+    """Return the generator's own foot contacts, per nominal frame.
 
     A planted foot (``plan.planted``) never moves: in contact throughout. The swing
     leg's foot starts planted (leg channels are changes from the planted posture and
@@ -369,7 +370,7 @@ def read_contacts_csv(path: str | Path) -> pd.DataFrame:
 
 
 def generate_recording(
-    seed: int, subject_index: int, motion: str, repetition: int, **kwargs
+    seed: int, subject_index: int, motion: str, repetition: int, **kwargs: Any
 ) -> Recording:
     """One synthetic recording (see :func:`simulate_recording` for the parameters)."""
     return simulate_recording(seed, subject_index, motion, repetition, **kwargs).recording
@@ -440,7 +441,7 @@ def generate_corpus(
     camera: CameraModel | None = None,
     sensor_model: SensorModel | None = None,
 ) -> list[Recording]:
-    """The synthetic corpus in memory: ``subjects × len(motions) × repetitions`` recordings.
+    """Return the synthetic corpus in memory: ``subjects × len(motions) × repetitions`` recordings.
 
     Parameters
     ----------

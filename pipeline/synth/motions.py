@@ -70,7 +70,9 @@ class MotionScript:
 class _Style:
     """Sampling helpers: degrees in, radians out; amplitude and asymmetry applied."""
 
-    def __init__(self, subject: Subject, style: np.random.Generator, rep: np.random.Generator):
+    def __init__(
+        self, subject: Subject, style: np.random.Generator, rep: np.random.Generator
+    ) -> None:
         self.subject, self.style, self.rep = subject, style, rep
         self.amp = subject.amplitude * float(rep.normal(1.0, 0.06))
         self.half_hearted = bool(rep.random() < SLOPPY_PROB)
@@ -86,7 +88,7 @@ class _Style:
         return float(mu + sd * np.clip(self.style.standard_normal(), -2.0, 2.0)) * DEG
 
     def vary(self, value: float, sd_deg: float = 3.0) -> float:
-        """A repetition's version of a subject-level angle (radians)."""
+        """Return a repetition's version of a subject-level angle (radians)."""
         return value + float(self.rep.normal(0.0, sd_deg)) * DEG
 
     def scaled(
@@ -390,24 +392,26 @@ def _leg_side_lift(st: _Style, abd: tuple[float, float]) -> dict[str, float]:
     }
 
 
+def _leg_side(st: _Style, swing: str) -> MotionScript:
+    """Stand on the other leg, ``swing`` ("L" or "R") abducted to the side."""
+    name = "left_leg_side" if swing == "L" else "right_leg_side"
+    return _one_leg(
+        st, swing, _leg_side_lift(st, (15.0, 32.0)), _balance_arms(st), name, (3.0, 8.0)
+    )
+
+
 def left_leg_side(
     subject: Subject, style: np.random.Generator, rep: np.random.Generator
 ) -> MotionScript:
     """Stand on the right leg, left leg abducted to the side."""
-    st = _Style(subject, style, rep)
-    return _one_leg(
-        st, "L", _leg_side_lift(st, (15.0, 32.0)), _balance_arms(st), "left_leg_side", (3.0, 8.0)
-    )
+    return _leg_side(_Style(subject, style, rep), "L")
 
 
 def right_leg_side(
     subject: Subject, style: np.random.Generator, rep: np.random.Generator
 ) -> MotionScript:
     """Stand on the left leg, right leg abducted to the side."""
-    st = _Style(subject, style, rep)
-    return _one_leg(
-        st, "R", _leg_side_lift(st, (15.0, 32.0)), _balance_arms(st), "right_leg_side", (3.0, 8.0)
-    )
+    return _leg_side(_Style(subject, style, rep), "R")
 
 
 def left_knee_raise(

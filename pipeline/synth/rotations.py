@@ -84,6 +84,6 @@ def apply(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
 
 
 def unit(v: np.ndarray, eps: float = 1e-12) -> np.ndarray:
-    """Unit vectors along the last axis (zero vectors stay zero)."""
+    """Return unit vectors along the last axis (zero vectors stay zero)."""
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.maximum(n, eps)

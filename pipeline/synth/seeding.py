@@ -24,7 +24,7 @@ class Stream(IntEnum):
 
 
 def rng_for(seed: int, stream: Stream, *keys: int) -> np.random.Generator:
-    """Generator for ``(seed, stream, *keys)``.
+    """Return the generator for ``(seed, stream, *keys)``.
 
     Parameters
     ----------

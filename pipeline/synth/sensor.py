@@ -110,6 +110,7 @@ class SensorModel:
     field_of_view: bool = True
 
     def to_dict(self) -> dict:
+        """Return the fields as a dict (for ``generator.json``)."""
         return asdict(self)
 
 

@@ -30,6 +30,7 @@ class PopulationModel:
     proportion_sd: float = 0.03
 
     def to_dict(self) -> dict[str, float]:
+        """Return the fields as a dict (for ``generator.json``)."""
         return asdict(self)
 
 
