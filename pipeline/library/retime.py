@@ -59,7 +59,10 @@ class RetimeOptions:
     """Bounds and shape of a retimed trajectory (``[retime]`` in pipeline.toml)."""
 
     velocity_safety: float = 0.8
+    #: Leg joints (the torso's pitch and roll come from them: its angular momentum is what
+    #: the cart-table ZMP leaves out); arms and head get ``upper_accel_limit_rad_s2``.
     accel_limit_rad_s2: float = 15.0
+    upper_accel_limit_rad_s2: float = 50.0
     rate_hz: float = 30.0
     smooth_s: float = 0.05
     min_lead_in_s: float = 1.0
@@ -113,7 +116,7 @@ class RetimeInfo:
     uniform_fallback: bool
 
 
-def min_jerk_duration(delta: np.ndarray, vmax: np.ndarray, amax: float, minimum: float = 0.0) -> float:
+def min_jerk_duration(delta: np.ndarray, vmax: np.ndarray, amax: np.ndarray | float, minimum: float = 0.0) -> float:
     """Shortest minimum-jerk duration moving every joint by ``delta`` within the bounds, s."""
     d = np.abs(delta)
     return float(max(minimum, np.max(_MJ_V * d / vmax), np.sqrt(np.max(_MJ_A * d / amax))))
@@ -121,6 +124,14 @@ def min_jerk_duration(delta: np.ndarray, vmax: np.ndarray, amax: float, minimum:
 
 #: Columns the arm/head smoothing applies to (every joint but the legs).
 _UPPER = np.array([i for i, j in enumerate(NAO_JOINTS) if j[1:4] not in ("Hip", "Kne", "Ank")])
+
+
+def accel_bounds(o: RetimeOptions) -> np.ndarray:
+    """Per-joint acceleration bound (24,), rad/s²: legs ``accel_limit_rad_s2``, the rest
+    ``max(upper_accel_limit_rad_s2, accel_limit_rad_s2)``."""
+    amax = np.full(len(NAO_JOINTS), float(o.accel_limit_rad_s2))
+    amax[_UPPER] = max(o.upper_accel_limit_rad_s2, o.accel_limit_rad_s2)
+    return amax
 
 
 def smooth_upper_body(q: np.ndarray, t: np.ndarray, sigma_s: float) -> np.ndarray:
@@ -198,7 +209,7 @@ def _resample(path: np.ndarray, tau: np.ndarray, rate: float) -> tuple[np.ndarra
     return grid, out
 
 
-def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: float) -> tuple[np.ndarray, np.ndarray]:
+def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """Per output sample: the excess factor (> 1 where a bound is broken: speed / limit, or
     √(acceleration / bound), since time scaling by λ divides speeds by λ and accelerations
     by λ²) and its time."""
@@ -209,7 +220,7 @@ def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: float) -> 
     excess[1:] = np.maximum(excess[1:], rv)
     if len(t) > 2:
         a = np.diff(v, axis=0) / ((dt[1:] + dt[:-1]) / 2)[:, None]
-        ra = np.sqrt(np.max(np.abs(a), axis=1) / amax)
+        ra = np.sqrt(np.max(np.abs(a) / amax, axis=1))
         excess[1:-1] = np.maximum(excess[1:-1], ra)
     return excess, t
 
@@ -226,7 +237,7 @@ def _stretch(
         tw = np.concatenate([[0.0], np.cumsum(seg * lam)])
         t, q = _resample(path, tw, o.rate_hz)
         q = enforce_limits(q, model)
-        excess, _ = _violations(t, q, vlim, o.accel_limit_rad_s2)
+        excess, _ = _violations(t, q, vlim, accel_bounds(o))
         bad = excess > 1.0 + 1e-9
         if not bad.any():
             return t, q, tw, False
@@ -251,7 +262,7 @@ def _compose(
     Returns the path, its times, the number of lead-in samples before the first frame, the
     return duration (0 for "hold") and the number of hold samples.
     """
-    vlim, amax = o.velocity_safety * VMAX, o.accel_limit_rad_s2
+    vlim, amax = o.velocity_safety * VMAX, accel_bounds(o)
     t_lead = min_jerk_duration(q[0] - stand, vlim, amax, o.min_lead_in_s)
     lead = _bridge(stand, q[0], t_lead, o.rate_hz, model)
     parts, taus = [lead[:-1], q], [np.linspace(0, t_lead, len(lead))[:-1], t + t_lead]
