@@ -414,6 +414,9 @@ class CNNPlusSettings(_Section):
     n_models: int = Field(1, ge=1)
     #: Test-time mirror: average each sequence's prediction with its left/right mirror's.
     tta_mirror: bool = True
+    #: "softmax" (the networks' own layers) or "ridge" (ridge classifier on the ensemble's
+    #: pooled features of the training sequences, fitted after training).
+    readout: str = Field("softmax", pattern="^(softmax|ridge)$")
     #: Evaluate on only the first this many of ``training.seeds`` (0 = all of them).
     max_seeds: int = Field(1, ge=0)
     #: Gaussian noise on the standardised inputs (standard deviations).

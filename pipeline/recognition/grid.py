@@ -204,8 +204,20 @@ def evaluation_plan(
         except DataContractError as exc:
             skipped.append({"split": kind, "reason": str(exc)})
     jobs = [FitJob(dataset, m, fs, sp, datas[fs], settings, progress)
-            for fs in sets for sp in splits for m in methods]  # fmt: skip
+            for fs in sets for sp in splits for m in methods
+            if sp.seed in method_seeds(settings, m)]  # fmt: skip
     return jobs, skipped
+
+
+def method_seeds(settings: Settings, method: str) -> list[int]:
+    """Return the seeds ``method`` is evaluated on: ``training.seeds`` or their first ``max_seeds``.
+
+    A method's settings section may set ``max_seeds`` (> 0) to cap its share of the grid
+    (``cnn_plus`` in the default run: it is an ensemble already, and slow on CPU).
+    """
+    seeds = list(settings.training.seeds)
+    cap = getattr(getattr(settings, method, None), "max_seeds", 0) or 0
+    return seeds[:cap] if cap > 0 else seeds
 
 
 def evaluation_jobs(

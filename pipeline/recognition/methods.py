@@ -43,7 +43,7 @@ def _fields(settings: Any, section: str, names: tuple[str, ...]) -> dict[str, An
 def _cnn_plus_params(settings: Any) -> dict[str, Any]:
     names = (
         "epochs", "batch_size", "learning_rate", "patience", "weight_decay", "label_smoothing",
-        "dropout", "filters", "kernels", "depth", "downsample", "n_models", "jitter", "mirror", "rotation_deg",
+        "dropout", "filters", "kernels", "depth", "downsample", "pooling", "time_normalise", "n_models", "tta_mirror", "readout", "jitter", "mirror", "rotation_deg",
         "scale", "time_warp", "crop",
     )  # fmt: skip
     out = _fields(settings, "cnn_plus", names)
