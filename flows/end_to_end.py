@@ -8,7 +8,6 @@ Each stage is a subflow; every stage can also be run on its own from the CLI.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from prefect import flow
@@ -20,33 +19,24 @@ from flows.physics import physics_flow
 from flows.preprocess import preprocess_flow
 from flows.report import report_flow
 from flows.train import train_flow
-from pipeline import layout
 from pipeline.config import Settings
 
 
-def raw_dir_is_empty(raw_dir: str | Path) -> bool:
-    """True when ``raw_dir`` holds no recording files (a README alone does not count)."""
-    raw = Path(raw_dir)
-    if not raw.is_dir():
-        return True
-    return not any(p.suffix.lower() in (".csv", ".txt") for p in raw.rglob("*") if p.is_file())
-
-
 def ensure_default_corpus(settings: Settings) -> str:
-    """Generate the synthetic corpus when the raw folder is empty; return the raw dir to use."""
-    raw = Path(settings.paths.raw_dir)
-    synth_dir = Path(settings.synth.out_dir)
-    if (synth_dir / layout.MANIFEST_FILE).is_file():
-        return str(synth_dir)
-    if raw_dir_is_empty(raw):
-        from pipeline.synth import write_corpus_from_settings
+    """Return the raw folder to use, the synthetic corpus generated first when ``data/raw`` is empty.
 
-        s = settings.synth
-        say(f"[synth] data/raw is empty: generating the SYNTHETIC default corpus "
-            f"({s.subjects} subjects × {s.repetitions} repetitions × 10 motions) → {synth_dir}")
-        write_corpus_from_settings(settings.synth, synth_dir)
-        return str(synth_dir)
-    return str(raw)
+    Parameters
+    ----------
+    settings : Settings
+
+    Returns
+    -------
+    str
+        See :func:`pipeline.synth.default_corpus.ensure_default_corpus`.
+    """
+    from pipeline.synth.default_corpus import ensure_default_corpus as default_corpus
+
+    return default_corpus(settings, say)
 
 
 @flow(name="end-to-end", log_prints=False, validate_parameters=False)
