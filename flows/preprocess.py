@@ -91,6 +91,54 @@ ITEMS_FILE = layout.ITEMS_FILE
 _remove_stale_parts = remove_stale_parts
 
 
+def _run_batches(
+    batches: list[list], settings: Settings, angles_dir: Path, early_rows: list[dict]
+) -> tuple[list[dict], set[str], list[dict], int]:
+    """Submit every batch task and collect its results, in batch order.
+
+    A cached result whose part files were deleted is recomputed (cache refreshed).
+
+    Parameters
+    ----------
+    batches : list of list
+        Raw items per batch.
+    settings : Settings
+    angles_dir : Path
+        The dataset's ``angles/`` folder.
+    early_rows : list of dict
+        Ledger rows from discovery (quarantined before preprocessing); copied, then extended.
+
+    Returns
+    -------
+    rows : list of dict
+        Ledger rows: ``early_rows`` then every batch's.
+    parts : set of str
+        Parquet part files written.
+    floors : list of dict
+        Floor records of every batch.
+    n_cached : int
+        Batches whose cached result was used.
+    """
+    progress = Progress("preprocess", total=len(batches), unit="batches")
+    futures = [preprocess_batch.submit(b, settings, str(angles_dir)) for b in batches]
+    rows: list[dict] = list(early_rows)
+    parts: set[str] = set()
+    floors: list[dict] = []
+    n_cached = 0
+    for batch, fut in zip(batches, futures, strict=True):
+        result = fut.result()
+        if not all(Path(p).exists() for p in result["parts"]):
+            # a cached result whose files were deleted: recompute this batch
+            result = preprocess_batch.with_options(refresh_cache=True)(batch, settings, str(angles_dir))
+        elif fut.state.name == "Cached":
+            n_cached += 1
+        rows.extend(result["rows"])
+        parts.update(result["parts"])
+        floors.extend(result.get("floors", []))
+        progress.step(note="(cached)" if fut.state.name == "Cached" else "")
+    return rows, parts, floors, n_cached
+
+
 @flow(name="preprocess", log_prints=False, validate_parameters=False)
 def preprocess_flow(
     settings: Settings,
@@ -123,23 +171,7 @@ def preprocess_flow(
     write_items(items, out / ITEMS_FILE)
     batches = list(batched(items, settings.preprocess.batch_size))
     say(f"[preprocess] {dataset}: {len(items)} recordings from {raw_dir} in {len(batches)} batches")
-    progress = Progress("preprocess", total=len(batches), unit="batches")
-    futures = [preprocess_batch.submit(b, settings, str(angles_dir)) for b in batches]
-    rows: list[dict] = list(early_rows)
-    parts: set[str] = set()
-    floors: list[dict] = []
-    n_cached = 0
-    for batch, fut in zip(batches, futures, strict=True):
-        result = fut.result()
-        if not all(Path(p).exists() for p in result["parts"]):
-            # a cached result whose files were deleted: recompute this batch
-            result = preprocess_batch.with_options(refresh_cache=True)(batch, settings, str(angles_dir))
-        elif fut.state.name == "Cached":
-            n_cached += 1
-        rows.extend(result["rows"])
-        parts.update(result["parts"])
-        floors.extend(result.get("floors", []))
-        progress.step(note="(cached)" if fut.state.name == "Cached" else "")
+    rows, parts, floors, n_cached = _run_batches(batches, settings, angles_dir, early_rows)
     removed = _remove_stale_parts(angles_dir, parts) if angles_dir.exists() else 0
     removed += remove_stale_parts(layout.ProcessedLayout(out).skeleton, parts)
     from pipeline.preprocess.store import write_floors

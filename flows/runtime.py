@@ -59,7 +59,7 @@ def note_progress(stage: str, done: int, total: int) -> None:
 
 
 def interrupted_message() -> str:
-    """The one line printed when a command is interrupted."""
+    """Return the one line printed when a command is interrupted."""
     done, total = next(iter(_PROGRESS.values()), (0, 0))
     return f"interrupted; {done} of {total} batches kept; rerun to continue"
 

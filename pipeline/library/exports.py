@@ -66,13 +66,27 @@ FILE_NAMES = {
 
 
 def motion_slug(motion: str) -> str:
-    """A file-system-safe folder / file stem for a motion name (``"Jumping Jack"`` → ``"Jumping_Jack"``)."""
+    """Return a file-system-safe folder / file stem for a motion name.
+
+    Runs of other characters than letters, digits, ``_``, ``.`` and ``-`` become ``_``
+    (``"Jumping Jack"`` → ``"Jumping_Jack"``); leading / trailing ``.`` and ``_`` are
+    stripped; an empty result is ``"motion"``.
+
+    Parameters
+    ----------
+    motion : str
+        The motion name.
+
+    Returns
+    -------
+    str
+    """
     slug = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(motion)).strip("._")
     return slug or "motion"
 
 
 def library_trajectory(angles: pd.DataFrame, time_s: np.ndarray | None = None) -> pd.DataFrame:
-    """The playable trajectory of an entry: ``time_s`` + all NAO joints.
+    """Return the playable trajectory of an entry: ``time_s`` + all NAO joints.
 
     Parameters
     ----------
@@ -118,8 +132,10 @@ def library_trajectory(angles: pd.DataFrame, time_s: np.ndarray | None = None) -
 
 
 def _check_trajectory(traj: pd.DataFrame) -> tuple[np.ndarray, pd.DataFrame]:
-    """Times from the first row (s, strictly increasing; a retimed trajectory already starts
-    at 0, StandInit) and the frame."""
+    """Return the times from the first row (seconds, strictly increasing) and the frame.
+
+    A retimed trajectory already starts at 0 (StandInit).
+    """
     if "time_s" not in traj.columns:
         raise DataContractError("library trajectory lacks time_s")
     t = traj["time_s"].to_numpy(dtype=np.float64)
@@ -189,7 +205,7 @@ def _webots_time(ms: np.ndarray) -> np.ndarray:
 
 
 def webots_motion_text(traj: pd.DataFrame, joints: tuple[str, ...] = NAO_JOINTS) -> str:
-    """A Webots ``.motion`` file for a library trajectory.
+    """Return the text of a Webots ``.motion`` file for a library trajectory.
 
     Parameters
     ----------
@@ -229,7 +245,7 @@ def webots_motion_text(traj: pd.DataFrame, joints: tuple[str, ...] = NAO_JOINTS)
 def ros_trajectory_payload(
     traj: pd.DataFrame, lead_in_s: float = DEFAULT_LEAD_IN_S, frame_id: str = ""
 ) -> dict[str, Any]:
-    """A ``trajectory_msgs/JointTrajectory``-shaped dict for a library trajectory.
+    """Return a ``trajectory_msgs/JointTrajectory``-shaped dict for a library trajectory.
 
     Parameters
     ----------

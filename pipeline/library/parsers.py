@@ -120,7 +120,10 @@ def _webots_tokens(line: str) -> list[str]:
 def _webots_rows(
     path: str | Path, lines: list[str], joints: list[str]
 ) -> tuple[list[int], list[str], list[list[float]]]:
-    """Times (ms), pose names and values of the pose lines, checked as Webots' reader does."""
+    """Return the times (ms), pose names and values of the pose lines.
+
+    The lines are checked as Webots' reader does.
+    """
     times: list[int] = []
     poses: list[str] = []
     values: list[list[float]] = []

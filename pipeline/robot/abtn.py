@@ -47,6 +47,7 @@ from pipeline.robot.angles import LEG_JOINTS, J, clamp_to_limits, joint_matrix, 
 from pipeline.robot.kinematics import com_matrix, sole_transforms_matrix
 from pipeline.robot.model import RobotModel, ankle_roll_limits, robot_model
 from pipeline.robot.planar import (
+    FrontalModel,
     ankle_pitch_for_balance,
     ankle_roll_for_balance,
     frontal_com_offset,
@@ -165,7 +166,7 @@ def pitch_control(
     lo_k, hi_k = _stance_limits("KneePitch", phase, model)
     lo_h, hi_h = _stance_limits("HipPitch", phase, model)
 
-    def in_range(a, k, h):
+    def in_range(a: np.ndarray, k: np.ndarray, h: np.ndarray) -> np.ndarray:
         x = sagittal_com_offset(a, k, h, sag)
         return (settings.realz_min_m < x) & (x < settings.realz_max_m)
 
@@ -211,7 +212,9 @@ def roll_control(
         lo_a, hi_a = ankle_roll_limits(ap, side, model)
         lo_h, hi_h = _limits(f"{side}HipRoll", model)
 
-        def in_range(a, h, fr=fr, outward=outward):
+        def in_range(
+            a: np.ndarray, h: np.ndarray, fr: FrontalModel = fr, outward: float = outward
+        ) -> np.ndarray:
             y = outward * frontal_com_offset(a, h, fr)
             return (settings.realy_min_m < y) & (y < settings.realy_max_m)
 
@@ -303,8 +306,11 @@ def correct_com(
 
 
 def _hold_sources(feasible: np.ndarray, groups: np.ndarray) -> np.ndarray:
-    """For each frame, the row to copy: itself if feasible, else the last feasible row of
-    its group (the first one after it if none before); −1 where the group has none."""
+    """Return, for each frame, the row to copy (−1 where its group has no feasible row).
+
+    The row is the frame itself if feasible, else the last feasible row of its group
+    (the first one after it if none before).
+    """
     n = len(feasible)
     pos = np.arange(n)
     last = pd.Series(np.where(feasible, pos, -1)).groupby(groups).cummax().to_numpy()
@@ -355,8 +361,11 @@ class AbtnResult:
 
 def _abtn_passes(q: np.ndarray, com0: np.ndarray, phase: np.ndarray, model: RobotModel,
                  s: BalanceSettings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``iterations`` passes of Algorithms 1 + 2; the deepest successful stage per frame
-    ("failed" if the last pass failed)."""
+    """Run ``iterations`` passes of Algorithms 1 + 2.
+
+    Returns the balanced angles and the deepest successful pitch / roll stage per frame
+    ("failed" if the last pass failed).
+    """
     pitch_best = np.zeros(len(q), dtype=np.int8)
     roll_best = np.zeros(len(q), dtype=np.int8)
     ps = rs = np.zeros(len(q), dtype=np.int8)
@@ -373,8 +382,11 @@ def _abtn_passes(q: np.ndarray, com0: np.ndarray, phase: np.ndarray, model: Robo
 
 
 def _abtn_rule(s: BalanceSettings) -> str:
-    """ABTN's own phase rule: "contacts" without a given phase falls back to "both" (the
-    rule ABTN used before contacts existed; the balance entry point passes the contacts)."""
+    """Return ABTN's own phase rule.
+
+    "contacts" without a given phase falls back to "both" (the rule ABTN used before
+    contacts existed; the balance entry point passes the contacts).
+    """
     return "both" if s.support_rule == "contacts" else s.support_rule
 
 
@@ -382,10 +394,25 @@ def abtn_matrix(
     q_in: np.ndarray, model: RobotModel, s: BalanceSettings, groups: np.ndarray,
     phase: np.ndarray | None = None,
 ) -> AbtnResult:
-    """Steps 1-5 of the module docstring on an angle matrix (no holding).
+    """Run steps 1-5 of the module docstring on an angle matrix (no holding).
 
     ``phase`` overrides the support rule (e.g. the human's contacts); by default it comes
     from ``s.support_rule`` ("both" | "hip_roll" | "feet") on the input pose.
+
+    Parameters
+    ----------
+    q_in : ndarray, shape (n, 24), radians
+        Input joint angles in :data:`NAO_JOINTS` order.
+    model : RobotModel
+    s : BalanceSettings
+    groups : ndarray of int, shape (n,)
+        Recording code per frame (phases are debounced within a recording).
+    phase : ndarray of int, shape (n,), optional
+        Support phase per frame; overrides ``s.support_rule``.
+
+    Returns
+    -------
+    AbtnResult
     """
     q0 = enforce_limits(q_in, model)
     soles0 = sole_transforms_matrix(q0, model)
@@ -439,7 +466,7 @@ def _hold_infeasible(res: AbtnResult, model: RobotModel, s: BalanceSettings, gro
 
 
 def _stage_names(res: AbtnResult, held: np.ndarray) -> np.ndarray:
-    """The ``stage`` column: correction > roll (single support) > pitch stage > none."""
+    """Return the ``stage`` column: correction > roll (single support) > pitch stage > none."""
     ps, rs = res.pitch_stage, res.roll_stage
     stage = np.array(PITCH_STAGES, dtype=object)[np.where(ps < PitchStage.FAILED, ps, 0)]
     stage[(res.phase != DOUBLE) & np.isin(rs, (RollStage.ANKLE_ROLL, RollStage.HIP_ROLL))] = "roll"
@@ -538,7 +565,19 @@ def abtn_balance(
 
 
 def input_matrix(angles_df: pd.DataFrame) -> np.ndarray:
-    """The (n, 24) angle matrix of a frame table; an input with only RHipYawPitch uses it for both."""
+    """Return the (n, 24) angle matrix of a frame table, radians.
+
+    An input with only RHipYawPitch uses it for both hip yaw-pitch joints.
+
+    Parameters
+    ----------
+    angles_df : DataFrame, n rows
+        Joint-angle columns (radians) named as in :data:`NAO_JOINTS`.
+
+    Returns
+    -------
+    ndarray, shape (n, 24), radians
+    """
     q_in = joint_matrix(angles_df)
     if "LHipYawPitch" not in angles_df.columns and "RHipYawPitch" in angles_df.columns:
         q_in[:, J["LHipYawPitch"]] = q_in[:, J["RHipYawPitch"]]
@@ -565,8 +604,11 @@ REPORT_COLUMNS: tuple[str, ...] = (
 def empty_outputs(
     angles_df: pd.DataFrame, passthrough: list[str], columns: tuple[str, ...] = REPORT_COLUMNS
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """``(balanced_df, report_df)`` of an empty input: the passthrough and joint columns,
-    and the report ``columns``, no rows."""
+    """Return ``(balanced_df, report_df)`` of an empty input.
+
+    ``balanced_df`` has the passthrough and joint columns, ``report_df`` the report
+    ``columns``; neither has rows.
+    """
     balanced = pd.concat(
         [
             angles_df[passthrough],

@@ -73,12 +73,16 @@ class Chain:
 
 
 def table_i_chains(model: RobotModel) -> tuple[Chain, ...]:
-    """The five chains of Table I (head, right arm, left arm, right leg, left leg).
+    """Return the five chains of Table I (head, right arm, left arm, right leg, left leg).
 
     Parameters
     ----------
     model : RobotModel
-        Supplies the link lengths.
+        Supplies the link lengths (metres).
+
+    Returns
+    -------
+    tuple of Chain, length 5
     """
     return _chains(model.dims)
 
@@ -116,7 +120,21 @@ def _chains(d: Dimensions) -> tuple[Chain, ...]:
 
 
 def dh_transform(a: float, alpha: float, d: float, theta: np.ndarray) -> np.ndarray:
-    """The paper's DH matrix T(a, α, d, θ), shape (n, 4, 4), for angles θ of shape (n,)."""
+    """Return the paper's DH matrix T(a, α, d, θ), shape (n, 4, 4), for angles θ of shape (n,).
+
+    Parameters
+    ----------
+    a, d : float, metres
+        Link length and offset.
+    alpha : float, radians
+        Link twist.
+    theta : ndarray, shape (n,), radians
+        Joint angles (a scalar is treated as shape (1,)).
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+    """
     theta = np.atleast_1d(np.asarray(theta, dtype=np.float64))
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = math.cos(alpha), math.sin(alpha)
@@ -171,7 +189,17 @@ def _fixed_rotations_for(dims: Dimensions) -> dict[str, np.ndarray]:
 
 
 def link_rotations_fixed(model: RobotModel) -> dict[str, np.ndarray]:
-    """The fixed rotation DH frame → URDF link frame of every link (copies, (3, 3) each)."""
+    """Return the fixed rotation DH frame → URDF link frame of every link.
+
+    Parameters
+    ----------
+    model : RobotModel
+
+    Returns
+    -------
+    dict of str to ndarray, shape (3, 3)
+        Keyed by URDF link name; copies, safe to modify.
+    """
     return {k: v.copy() for k, v in _fixed_rotations(model).items()}
 
 
@@ -306,9 +334,11 @@ def com_matrix(q: np.ndarray, model: RobotModel, chunk: int = 8192) -> np.ndarra
 
 
 def _com_plan(model: RobotModel) -> tuple[np.ndarray, tuple]:
-    """Torso term ``m·c`` (3,) and, per chain, (base, chain mass, rows); each row holds the
-    joint column, θ offset, a, cos α, sin α, d, the mass of its link and all links after
-    it, and its link's weighted CoM ``m·R_fix·c`` in the DH frame (3,)."""
+    """Return the torso term ``m·c`` (3,) and, per chain, (base, chain mass, rows).
+
+    Each row holds the joint column, θ offset, a, cos α, sin α, d, the mass of its link
+    and all links after it, and its link's weighted CoM ``m·R_fix·c`` in the DH frame (3,).
+    """
     fix = _fixed_rotations(model)
     links = {link.name: link for link in model.links}
     chains = []

@@ -220,19 +220,34 @@ class RobotModel:
         return np.array([link.mass_kg for link in self.links])
 
     def link(self, name: str) -> Link:
-        """The link called ``name`` (URDF name)."""
+        """Return the link called ``name`` (URDF name).
+
+        Raises
+        ------
+        KeyError
+            No link of that name.
+        """
         for link in self.links:
             if link.name == name:
                 return link
         raise KeyError(name)
 
     def with_dims(self, **changes: float) -> RobotModel:
-        """A copy with some dimensions replaced (e.g. ``foot_height=0.04511``)."""
+        """Return a copy with some dimensions replaced (metres, e.g. ``foot_height=0.04511``)."""
         return replace(self, dims=replace(self.dims, **changes))
 
 
 def robot_model(version: str = "V5") -> RobotModel:
-    """The NAO H25 model of ``version`` ("V5", default, or "V4").
+    """Return the NAO H25 model of ``version`` ("V5", default, or "V4").
+
+    Parameters
+    ----------
+    version : {"V5", "V4"}
+        The robot version (link masses and CoMs differ).
+
+    Returns
+    -------
+    RobotModel
 
     Raises
     ------

@@ -148,8 +148,17 @@ def frontal_model(
 # --------------------------------------------------------------------------- pitch
 
 
-def sagittal_com_offset(ankle_pitch, knee_pitch, hip_pitch, m: SagittalModel) -> np.ndarray:
-    """RealZ (eq. 7): forward offset of the CoM from the stance ankle, metres, shape (n,)."""
+def sagittal_com_offset(
+    ankle_pitch: np.ndarray, knee_pitch: np.ndarray, hip_pitch: np.ndarray, m: SagittalModel
+) -> np.ndarray:
+    """RealZ (eq. 7): forward offset of the CoM from the stance ankle, metres, shape (n,).
+
+    Parameters
+    ----------
+    ankle_pitch, knee_pitch, hip_pitch : ndarray, shape (n,), radians
+        The stance leg's pitch angles.
+    m : SagittalModel
+    """
     a, k, h = ankle_pitch, knee_pitch, hip_pitch
     return -(
         m.l1 * np.sin(a)
@@ -159,16 +168,31 @@ def sagittal_com_offset(ankle_pitch, knee_pitch, hip_pitch, m: SagittalModel) ->
     )
 
 
-def ankle_pitch_for_balance(hip_pitch, knee_pitch, m: SagittalModel) -> np.ndarray:
-    """Ankle pitch that puts the CoM over the ankle (eq. 8, resolved), radians, shape (n,)."""
+def ankle_pitch_for_balance(
+    hip_pitch: np.ndarray, knee_pitch: np.ndarray, m: SagittalModel
+) -> np.ndarray:
+    """Ankle pitch that puts the CoM over the ankle (eq. 8, resolved), radians, shape (n,).
+
+    Parameters
+    ----------
+    hip_pitch, knee_pitch : ndarray, shape (n,), radians
+    m : SagittalModel
+    """
     k, h = knee_pitch, hip_pitch
     s = m.l2 * np.sin(k) + m.l3 * np.sin(k + h) + m.l4 * np.sin(k + h + m.t_p)
     c = m.l1 + m.l2 * np.cos(k) + m.l3 * np.cos(k + h) + m.l4 * np.cos(k + h + m.t_p)
     return np.arctan2(-s, c)
 
 
-def solve_sinusoid(A, B, C, current, lo, hi) -> np.ndarray:
-    """The root of ``A sin x + B cos x = C`` inside [lo, hi] closest to ``current``.
+def solve_sinusoid(
+    A: np.ndarray | float,
+    B: np.ndarray | float,
+    C: np.ndarray | float,
+    current: np.ndarray | float,
+    lo: np.ndarray | float,
+    hi: np.ndarray | float,
+) -> np.ndarray:
+    """Return the root of ``A sin x + B cos x = C`` inside [lo, hi] closest to ``current``.
 
     ``A sin x + B cos x = R sin(x + ψ)`` with ``R = √(A² + B²)``, ``ψ = atan2(B, A)``; the
     roots are ``sin⁻¹(C/R) − ψ`` and ``π − sin⁻¹(C/R) − ψ`` plus 2πn. When no root lies in
@@ -200,7 +224,12 @@ def solve_sinusoid(A, B, C, current, lo, hi) -> np.ndarray:
 
 
 def knee_pitch_for_balance(
-    ankle_pitch, hip_pitch, knee_now, lo, hi, m: SagittalModel
+    ankle_pitch: np.ndarray,
+    hip_pitch: np.ndarray,
+    knee_now: np.ndarray,
+    lo: np.ndarray | float,
+    hi: np.ndarray | float,
+    m: SagittalModel,
 ) -> np.ndarray:
     """Knee pitch that puts the CoM over the ankle (eqs. 9-11, resolved), radians.
 
@@ -212,6 +241,10 @@ def knee_pitch_for_balance(
     lo, hi : array or float, radians
         Knee limits.
     m : SagittalModel
+
+    Returns
+    -------
+    ndarray, shape (n,), radians, inside [lo, hi].
     """
     a, h = ankle_pitch, hip_pitch
     A = m.l2 * np.cos(a) + m.l3 * np.cos(a + h) + m.l4 * np.cos(a + h + m.t_p)
@@ -220,11 +253,31 @@ def knee_pitch_for_balance(
     return solve_sinusoid(A, B, C, knee_now, lo, hi)
 
 
-def hip_pitch_for_balance(ankle_pitch, knee_pitch, hip_now, lo, hi, m: SagittalModel) -> np.ndarray:
+def hip_pitch_for_balance(
+    ankle_pitch: np.ndarray,
+    knee_pitch: np.ndarray,
+    hip_now: np.ndarray,
+    lo: np.ndarray | float,
+    hi: np.ndarray | float,
+    m: SagittalModel,
+) -> np.ndarray:
     """Hip pitch that puts the CoM over the ankle (eqs. 12-13, solved exactly), radians.
 
     ``L3 sin φ + L4 sin(φ + t_p) = −(L1 sin α + L2 sin(α + k))`` for ``φ = α + k + h``;
     the limits [lo, hi] of h become [lo + α + k, hi + α + k] for φ.
+
+    Parameters
+    ----------
+    ankle_pitch, knee_pitch : ndarray, shape (n,), radians
+    hip_now : ndarray, shape (n,), radians
+        The motion's hip pitch (picks among the roots).
+    lo, hi : ndarray or float, radians
+        Hip-pitch limits.
+    m : SagittalModel
+
+    Returns
+    -------
+    ndarray, shape (n,), radians, inside [lo, hi].
     """
     a, k = ankle_pitch, knee_pitch
     A = m.l3 + m.l4 * np.cos(m.t_p)
@@ -237,25 +290,65 @@ def hip_pitch_for_balance(ankle_pitch, knee_pitch, hip_now, lo, hi, m: SagittalM
 # --------------------------------------------------------------------------- roll
 
 
-def frontal_com_offset(ankle_roll, hip_roll, m: FrontalModel) -> np.ndarray:
-    """RealY (eq. 15, resolved): lateral CoM offset from the stance ankle, metres (+y left)."""
+def frontal_com_offset(ankle_roll: np.ndarray, hip_roll: np.ndarray, m: FrontalModel) -> np.ndarray:
+    """RealY (eq. 15, resolved): lateral CoM offset from the stance ankle, metres (+y left).
+
+    Parameters
+    ----------
+    ankle_roll, hip_roll : ndarray, shape (n,), radians
+        The stance leg's roll angles.
+    m : FrontalModel
+
+    Returns
+    -------
+    ndarray, shape (n,), metres.
+    """
     phi = ankle_roll + hip_roll
     return m.l_ha * np.sin(ankle_roll) + m.l6 * np.sin(phi + m.tau6) + m.l5 * np.sin(phi + m.t_r)
 
 
-def ankle_roll_for_balance(hip_roll, m: FrontalModel) -> np.ndarray:
-    """Ankle roll that puts the CoM over the stance ankle (eqs. 16-17, resolved), radians."""
+def ankle_roll_for_balance(hip_roll: np.ndarray, m: FrontalModel) -> np.ndarray:
+    """Ankle roll that puts the CoM over the stance ankle (eqs. 16-17, resolved), radians.
+
+    Parameters
+    ----------
+    hip_roll : ndarray, shape (n,), radians
+    m : FrontalModel
+
+    Returns
+    -------
+    ndarray, shape (n,), radians.
+    """
     h = hip_roll
     s = m.l6 * np.sin(h + m.tau6) + m.l5 * np.sin(h + m.t_r)
     c = m.l_ha + m.l6 * np.cos(h + m.tau6) + m.l5 * np.cos(h + m.t_r)
     return np.arctan2(-s, c)
 
 
-def hip_roll_for_balance(ankle_roll, hip_now, lo, hi, m: FrontalModel) -> np.ndarray:
+def hip_roll_for_balance(
+    ankle_roll: np.ndarray,
+    hip_now: np.ndarray,
+    lo: np.ndarray | float,
+    hi: np.ndarray | float,
+    m: FrontalModel,
+) -> np.ndarray:
     """Hip roll that puts the CoM over the stance ankle (eq. 18, solved exactly), radians.
 
     ``(L6 cos τ6 + L5 cos t_r) sin φ + (L6 sin τ6 + L5 sin t_r) cos φ = −L_HA sin α_r`` for
     ``φ = α_r + h_r``; the root inside the hip-roll limits closest to the motion's.
+
+    Parameters
+    ----------
+    ankle_roll : ndarray, shape (n,), radians
+    hip_now : ndarray, shape (n,), radians
+        The motion's hip roll (picks among the roots).
+    lo, hi : ndarray or float, radians
+        Hip-roll limits.
+    m : FrontalModel
+
+    Returns
+    -------
+    ndarray, shape (n,), radians, inside [lo, hi].
     """
     a = ankle_roll
     A = m.l6 * np.cos(m.tau6) + m.l5 * np.cos(m.t_r)

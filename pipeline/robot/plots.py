@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -17,7 +18,7 @@ from pipeline.atomic import write_with_atomic
 from pipeline.robot.angles import J, joint_matrix
 from pipeline.robot.com_plan import nominal_stance
 from pipeline.robot.kinematics import sole_transforms_matrix
-from pipeline.robot.model import robot_model
+from pipeline.robot.model import RobotModel, robot_model
 from pipeline.robot.support import (
     DOUBLE,
     LEFT,
@@ -43,7 +44,7 @@ def _save(fig: Figure, path: str | Path) -> Path:
     )
 
 
-def _shade_support(ax, t: np.ndarray, support: np.ndarray) -> None:
+def _shade_support(ax: Axes, t: np.ndarray, support: np.ndarray) -> None:
     """Shade the single-support spans of ``support`` ("left"/"right") behind a time series."""
     if len(t) == 0:
         return
@@ -117,9 +118,12 @@ def plot_hip_ankle_roll(
     return _save(fig, path)
 
 
-def _sole_panel(ax, phase: str, m: np.ndarray, report_df: pd.DataFrame, q_bal: np.ndarray,
-                model) -> None:  # fmt: skip
-    """One support phase's panel: sole outline(s), CoM (and ZMP) tracks in its reference sole frame."""
+def _sole_panel(ax: Axes, phase: str, m: np.ndarray, report_df: pd.DataFrame, q_bal: np.ndarray,
+                model: RobotModel) -> None:  # fmt: skip
+    """Draw one support phase's panel: sole outline(s), CoM (and ZMP) tracks.
+
+    Drawn in the phase's reference sole frame, millimetres.
+    """
     code = {"double": DOUBLE, "left": LEFT, "right": RIGHT}[phase]
     foot = "right" if code == RIGHT else "left"
     outline = np.vstack([sole_outline(foot), sole_outline(foot)[:1]])
@@ -157,8 +161,8 @@ def _sole_panel(ax, phase: str, m: np.ndarray, report_df: pd.DataFrame, q_bal: n
     ax.legend(fontsize=7, loc="lower left")
 
 
-def _margin_panel(ax, t: np.ndarray, xlabel: str, support: np.ndarray, report_df: pd.DataFrame) -> None:
-    """Static (and ZMP) margins over time, infeasible frames marked."""
+def _margin_panel(ax: Axes, t: np.ndarray, xlabel: str, support: np.ndarray, report_df: pd.DataFrame) -> None:
+    """Plot the static (and ZMP) margins over time, infeasible frames marked."""
     _shade_support(ax, t, support)
     ax.axhline(0, color="black", lw=0.8)
     ax.plot(t, report_df["margin_before"].to_numpy() * 1000, color="#7f7f7f", lw=1.2, label="margin before")

@@ -53,7 +53,7 @@ class StabilitySummary:
         return list(self.__dataclass_fields__)
 
     def __getitem__(self, name: str) -> float | int:
-        """The field ``name`` (mapping-style read access, for callers written for the dict)."""
+        """Return the field ``name`` (mapping-style read access for callers written for a dict)."""
         if name not in self.__dataclass_fields__:
             raise KeyError(name)
         return getattr(self, name)

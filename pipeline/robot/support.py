@@ -101,7 +101,7 @@ def points_in_frame(T_ref: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def support_phase_from_hip_roll(q: np.ndarray, threshold_rad: float) -> np.ndarray:
-    """The paper's balance-leg rule (Algorithm 2, lines 8-13), per frame.
+    """Apply the paper's balance-leg rule (Algorithm 2, lines 8-13) per frame.
 
     Parameters
     ----------
@@ -270,7 +270,7 @@ def support_phase(
 
 
 def _pseudo_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """A cheap, strictly increasing stand-in for ``atan2(y, x) mod 2π``, in [0, 4)."""
+    """Return a cheap, strictly increasing stand-in for ``atan2(y, x) mod 2π``, in [0, 4)."""
     ax, ay = np.abs(x), np.abs(y)
     r = np.divide(y, ax + ay, out=np.zeros_like(x), where=(ax + ay) > 0)
     p = np.where(x >= 0, r, 2.0 - r)
@@ -363,7 +363,7 @@ def polygon_centroid(vertices: np.ndarray) -> np.ndarray:
 
 
 def reference_soles(soles: np.ndarray, phase: np.ndarray) -> np.ndarray:
-    """The reference sole frame per frame: the stance sole; the left sole in double support.
+    """Return the reference sole frame per frame: the stance sole; the left one in double support.
 
     Parameters
     ----------
