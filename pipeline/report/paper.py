@@ -77,7 +77,7 @@ def method_key(method: str) -> str:
         The key used in :data:`PAPER_ACCURACY_PCT`.
     """
     m = method.strip().lower().replace("_", "-")
-    if "cnn" in m:
+    if m in ("cnn", "1d-cnn", "1dcnn", "cnn-paper"):  # the paper's Table V network only
         return "cnn"
     if m in ("mlp", "nn", "ann") or m.startswith("mlp"):
         return "mlp"

@@ -38,6 +38,8 @@ def tiny_settings(root: Path, **training) -> Settings:
         "hmm.n_iter=5",
         "mlp.max_iter=50",
         "flows.max_workers=2",
+        "physics.sample_per_motion=1",
+        "physics.max_checks_per_motion=2",
     ]
     overrides += [f"training.{k}={v}" for k, v in training.items()]
     return load_settings(overrides=overrides)

@@ -27,7 +27,11 @@ def test_report_and_library_written(e2e):
     assert index.is_file() and Path(result["report"]["report_md"]).is_file()
     assert result["dataset"] == "synthetic"
     assert "SYNTHETIC" in index.read_text()
-    assert result["library"]["n_entries"] == 10
+    # every motion is either exported or listed as not exported, with the reason
+    lib = json.loads((Path(result["library"]["library_dir"]) / "library.json").read_text())
+    unavailable = lib.get("unavailable", [])
+    assert result["library"]["n_entries"] + len(unavailable) == 10
+    assert all(u["reason"] for u in unavailable)
 
 
 def test_library_exports_parse(e2e):
@@ -41,13 +45,36 @@ def test_library_exports_parse(e2e):
 
     lib_dir = Path(e2e["result"]["library"]["library_dir"])
     lib = read_library(lib_dir / "library.json")
-    assert lib["synthetic"] is True and len(lib["entries"]) == 10
+    assert lib["synthetic"] is True
+    assert len(lib["entries"]) + len(lib.get("unavailable", [])) == 10
     for entry in lib["entries"]:
         files = entry["files"]
         read_trajectory_parquet(lib_dir / files["parquet"])
         read_naoqi_json(lib_dir / files["naoqi"])
         read_webots_motion(lib_dir / files["webots"])
         read_ros_trajectory(lib_dir / files["ros"])
+
+
+def test_exported_motions_respect_nao_limits(e2e):
+    """Issue 10: every export starts at StandInit, stays inside NAO's position limits,
+    and no joint moves faster than its velocity limit (from the .motion file itself)."""
+    import numpy as np
+
+    from pipeline.joints import NAO_V5_LIMITS, NAO_V5_VELOCITY_LIMITS
+    from pipeline.library.parsers import read_library, read_webots_motion
+    from pipeline.robot import STAND_INIT
+
+    lib_dir = Path(e2e["result"]["library"]["library_dir"])
+    lib = read_library(lib_dir / "library.json")
+    for entry in lib["entries"]:
+        traj = read_webots_motion(lib_dir / entry["files"]["webots"])
+        t = traj["time_s"].to_numpy()
+        for joint, (lo, hi) in NAO_V5_LIMITS.items():
+            q = traj[joint].to_numpy()
+            assert q[0] == pytest.approx(STAND_INIT.get(joint, 0.0), abs=1e-3), joint
+            assert (q >= lo - 1e-4).all() and (q <= hi + 1e-4).all(), joint
+            speed = np.abs(np.diff(q)) / np.diff(t)
+            assert (speed <= NAO_V5_VELOCITY_LIMITS[joint] * (1 + 1e-3)).all(), joint
 
 
 def test_report_numbers_equal_metric_files(e2e):
@@ -57,14 +84,19 @@ def test_report_numbers_equal_metric_files(e2e):
     reports = Path(e2e["settings"].paths.reports_dir)
     summary = pd.read_csv(reports / "metrics" / "summary.csv")
     md = (reports / "report.md").read_text()
-    assert _check_recognition(markdown_tables(md), summary) == 3 * 2  # methods × splits
+    methods = e2e["settings"].training.methods
+    assert _check_recognition(markdown_tables(md), summary) == len(methods) * 2  # methods × splits
 
 
 def test_metric_tables_cover_every_method_split_and_seed(e2e):
     runs = pd.read_csv(Path(e2e["settings"].paths.reports_dir) / "metrics" / "runs.csv")
-    assert set(runs["method"]) == {"cnn", "hmm", "mlp"}
+    assert set(runs["method"]) == set(e2e["settings"].training.methods)
     assert set(runs["split"]) == {"random", "subject"}
-    assert runs.groupby(["method", "split"]).size().eq(2).all()
+    n_seeds = len(e2e["settings"].training.seeds)
+    per_method = runs.groupby(["method", "split"]).size()
+    cap = {"cnn_plus": e2e["settings"].cnn_plus.max_seeds or n_seeds}
+    for (method, _split), n in per_method.items():
+        assert n == min(n_seeds, cap.get(method, n_seeds)), method
     assert runs["accuracy"].between(0, 1).all()
     experiments = pd.read_csv(Path(e2e["settings"].paths.reports_dir) / "metrics" / "experiments.csv")
     assert {"kernel_size", "pool_size", "learning_rate", "optimizer"} <= set(experiments["experiment"])

@@ -93,7 +93,6 @@ def test_interrupted_ingest_leaves_no_ledger_and_reruns(tmp_path, sig):
     )
 
 
-@pytest.mark.slow
 def test_interrupted_preprocess_keeps_batches_and_the_rerun_uses_them(tmp_path):
     subprocess.run(
         [sys.executable, "-m", "flows.cli", "synth", "--out", str(tmp_path / "raw"),
@@ -130,7 +129,6 @@ def _no_partial_files(*roots: Path) -> list[Path]:
     ]
 
 
-@pytest.mark.slow
 def test_interrupted_train_prints_one_line_and_leaves_no_partial_files(tmp_path):
     """(The library stage goes through the same CLI path; a full train to reach it is too slow here.)"""
     subprocess.run(

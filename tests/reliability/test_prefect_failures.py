@@ -34,6 +34,8 @@ def test_prefect_home_not_writable(monkeypatch, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("a file where a folder should be")
     monkeypatch.delenv("PREFECT_API_URL", raising=False)
+    # configure_environment sets PREFECT_HOME itself: let pytest restore it afterwards
+    monkeypatch.setenv("PREFECT_HOME", str(tmp_path / "home"))
     with pytest.raises(PipelineError) as info:
         runtime.configure_environment(blocker / "home")
     assert "is not a writable folder" in str(info.value) and "export PREFECT_HOME=" in str(
@@ -74,7 +76,6 @@ def test_server_start_failures_name_the_fix(tmp_path, log, expected):
     assert expected in message and "\n" not in message and str(path) in message
 
 
-@pytest.mark.slow
 def test_stale_database_gives_one_clear_error(monkeypatch, tmp_path):
     home = tmp_path / "home"
     home.mkdir()

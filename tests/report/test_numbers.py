@@ -43,7 +43,11 @@ def _check_recognition(tables: dict, summary: pd.DataFrame) -> int:
             assert hi == pytest.approx(r["ci95_high"] * 100, abs=HALF_ULP_2DP)
         n_acc = int(g.loc[g["metric"] == "accuracy", "n_seeds"].iloc[0])
         assert int(row["n_seeds"]) == n_acc
-        assert float(row["Accuracy, % — paper (reported)"]) == PAPER[method]
+        paper = row["Accuracy, % — paper (reported)"]
+        if method in PAPER:  # the paper reports CNN, MLP and HMM only
+            assert float(paper) == PAPER[method]
+        else:
+            assert paper == "–"
         checked += 1
     return checked
 
