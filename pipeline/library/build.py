@@ -109,7 +109,7 @@ def default_balance_fn(settings: Settings) -> BalanceFn:
 
 
 def default_trajectory_fn(settings: Settings) -> TrajectoryFn:
-    """The retimed, StandInit-first export trajectory (``pipeline.library.retime``).
+    """Return the retimed, StandInit-first export trajectory (``pipeline.library.retime``).
 
     Falls back to the balanced frames at their own timing (:func:`library_trajectory`)
     while the retiming stage is not importable.
@@ -142,7 +142,7 @@ def verdict_row(verdict: Any) -> dict[str, Any]:
 
 
 def _info_dict(info: Any) -> dict[str, Any] | None:
-    """A RetimeInfo (dataclass, NamedTuple or mapping) as a plain dict, or None."""
+    """Convert a RetimeInfo (dataclass, NamedTuple or mapping) to a plain dict, or None."""
     import dataclasses
 
     if info is None:
@@ -361,7 +361,7 @@ def build_library(
 def _competing(
     angles_by_recording: Mapping[str, pd.DataFrame], candidates_df: pd.DataFrame
 ) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
-    """The candidate table (string ids, ``eligible_``) and the competing candidates' angles."""
+    """Return the candidate table (string ids, ``eligible_``) and the competing candidates' angles."""
     missing = [
         c for c in ("recording_id", "motion", "confidence") if c not in candidates_df.columns
     ]

@@ -127,8 +127,21 @@ _UPPER = np.array([i for i, j in enumerate(NAO_JOINTS) if j[1:4] not in ("Hip", 
 
 
 def accel_bounds(o: RetimeOptions) -> np.ndarray:
-    """Per-joint acceleration bound (24,), rad/s²: legs ``accel_limit_rad_s2``, the rest
-    ``max(upper_accel_limit_rad_s2, accel_limit_rad_s2)``."""
+    """Return the per-joint acceleration bound, shape (24,), rad/s².
+
+    Legs get ``accel_limit_rad_s2``, the rest
+    ``max(upper_accel_limit_rad_s2, accel_limit_rad_s2)``.
+
+    Parameters
+    ----------
+    o : RetimeOptions
+        The retiming options.
+
+    Returns
+    -------
+    ndarray of float64, shape (24,)
+        Acceleration bound of each joint in ``NAO_JOINTS`` order, rad/s².
+    """
     amax = np.full(len(NAO_JOINTS), float(o.accel_limit_rad_s2))
     amax[_UPPER] = max(o.upper_accel_limit_rad_s2, o.accel_limit_rad_s2)
     return amax
@@ -179,8 +192,10 @@ def smooth_jumps(q: np.ndarray, dt: np.ndarray, vmax: np.ndarray, ratio: float, 
 
 
 def _bridge(q_a: np.ndarray, q_b: np.ndarray, duration: float, rate: float, model: RobotModel) -> np.ndarray:
-    """Minimum-jerk samples from ``q_a`` to ``q_b`` (both included), (m, 24); legs by the
-    balance IK when both ends stand in the nominal stance."""
+    """Sample a minimum-jerk bridge from ``q_a`` to ``q_b`` (both included), (m, 24).
+
+    The legs come from the balance IK when both ends stand in the nominal stance.
+    """
     from pipeline.robot.com_plan import nominal_stance
     from pipeline.robot.leg_ik import solve_legs
     from pipeline.robot.planned import motion_com_world
@@ -210,9 +225,11 @@ def _resample(path: np.ndarray, tau: np.ndarray, rate: float) -> tuple[np.ndarra
 
 
 def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-    """Per output sample: the excess factor (> 1 where a bound is broken: speed / limit, or
-    √(acceleration / bound), since time scaling by λ divides speeds by λ and accelerations
-    by λ²) and its time."""
+    """Return the excess factor of each output sample and its time.
+
+    The factor is > 1 where a bound is broken: speed / limit, or √(acceleration / bound),
+    since time scaling by λ divides speeds by λ and accelerations by λ².
+    """
     dt = np.diff(t)
     v = np.diff(q, axis=0) / dt[:, None]
     rv = np.max(np.abs(v) / vlim, axis=1)
@@ -228,8 +245,10 @@ def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: np.ndarray
 def _stretch(
     path: np.ndarray, tau: np.ndarray, o: RetimeOptions, model: RobotModel
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Local time dilation of the segments of ``path`` until the samples meet the bounds
-    (checked after the position limits are applied to the resampled samples)."""
+    """Dilate the segments of ``path`` locally in time until the samples meet the bounds.
+
+    The bounds are checked after the position limits are applied to the resampled samples.
+    """
     vlim = o.velocity_safety * VMAX
     seg = np.diff(tau)
     lam = np.ones(len(seg))
@@ -292,7 +311,7 @@ def _source(balanced_df: pd.DataFrame, model: RobotModel) -> tuple[np.ndarray, n
 def playable_trajectory(
     balanced_df: pd.DataFrame, settings: Any | None = None, model: RobotModel | None = None
 ) -> tuple[pd.DataFrame, RetimeInfo]:
-    """The export trajectory of one recording: StandInit first, NAO-feasible timing.
+    """Return the export trajectory of one recording: StandInit first, NAO-feasible timing.
 
     Parameters
     ----------

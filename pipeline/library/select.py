@@ -45,7 +45,7 @@ _TIE_DECIMALS = 12
 
 
 def selection_weights(weights: Mapping[str, float] | LibrarySettings) -> dict[str, float]:
-    """The three selection weights as ``{"confidence", "typicality", "stability"}``.
+    """Return the three selection weights as ``{"confidence", "typicality", "stability"}``.
 
     Parameters
     ----------
@@ -132,7 +132,7 @@ def candidate_pools(candidates: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
 
 
 def _as_float(column: pd.Series) -> np.ndarray:
-    """A column as float64 with NaN for missing / non-numeric values (nullable dtypes too)."""
+    """Convert a column to float64 with NaN for missing / non-numeric values (nullable dtypes too)."""
     return pd.to_numeric(column, errors="coerce").to_numpy(dtype=np.float64, na_value=np.nan)
 
 
@@ -297,7 +297,7 @@ def select_exemplars(
     *,
     stability_scale_m: float = DEFAULT_STABILITY_SCALE_M,
 ) -> pd.DataFrame:
-    """The best exemplar of each motion.
+    """Select the best exemplar of each motion.
 
     Parameters
     ----------
@@ -321,7 +321,7 @@ def select_exemplars(
 
 
 def exemplars_from_scores(scored: pd.DataFrame) -> pd.DataFrame:
-    """The rank-1 row of each motion of a :func:`score_candidates` table, with its reason.
+    """Return the rank-1 row of each motion of a :func:`score_candidates` table, with its reason.
 
     Returns
     -------

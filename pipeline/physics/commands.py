@@ -20,7 +20,7 @@ from pipeline.robot.support import foot_lift_heights
 
 
 def trajectory_arrays(traj_df: pd.DataFrame, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
-    """Times from 0 and limit-clipped angles of a trajectory.
+    """Return the times from 0 and the limit-clipped angles of a trajectory.
 
     Parameters
     ----------
@@ -105,7 +105,7 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pose_references(q: np.ndarray, model: RobotModel) -> dict[str, np.ndarray]:
-    """The standing reference of each pose, assuming its lower sole rests flat on the floor.
+    """Compute the standing reference of each pose, assuming its lower sole rests flat on the floor.
 
     Parameters
     ----------
@@ -146,7 +146,7 @@ def initial_placement(q0: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np
 
 
 def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix (3, 3)."""
+    """Return the unit quaternion (w, x, y, z) of a rotation matrix (3, 3)."""
     import mujoco
 
     quat = np.zeros(4)

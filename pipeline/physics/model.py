@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -27,6 +28,9 @@ from pipeline.physics.params import PhysicsParams
 from pipeline.robot.kinematics import Chain, _walk, table_i_chains
 from pipeline.robot.model import RobotModel, robot_model
 from pipeline.robot.support import SOLE_OUTLINE_OUTWARD_M
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: Box (x, y, z) sizes in metres used for each link's inertia (a solid box of the link's
 #: mass about its CoM, axes of the link frame). Lengths follow the link lengths of
@@ -96,7 +100,7 @@ def _inertial(model: RobotModel, link: str) -> str:
 
 
 def _sole_xml(link: str, foot_height: float, scale: float = 1.0) -> str:
-    """The sole box geom, a sole site (the sole frame) and the foot's floor-contact geom."""
+    """Return the MJCF of the sole box geom, a sole site (the sole frame) and the foot's floor-contact geom."""
     side = link[0]
     outline = SOLE_OUTLINE_OUTWARD_M * ([1.0, 1.0] if side == "l" else [1.0, -1.0])
     lo, hi = outline.min(axis=0), outline.max(axis=0)
@@ -239,8 +243,8 @@ def compiled_model(
     damping_nms_per_rad: float | None = None,
     version: str = "V5",
     sole_scale: float = 1.0,
-):
-    """A compiled ``mujoco.MjModel`` (cached per stiffness / parameters / variant)."""
+) -> mujoco.MjModel:
+    """Compile the NAO ``mujoco.MjModel`` (cached per stiffness / parameters / variant)."""
     import mujoco
 
     xml = build_nao_mjcf(
@@ -250,7 +254,7 @@ def compiled_model(
     return mujoco.MjModel.from_xml_string(xml)
 
 
-def joint_qpos_index(mj_model) -> dict[str, int]:
+def joint_qpos_index(mj_model: mujoco.MjModel) -> dict[str, int]:
     """NAO joint name → its index in ``qpos`` (the free joint takes 0–6)."""
     import mujoco
 

@@ -94,7 +94,7 @@ _FIELDS = tuple(f.name for f in fields(PhysicsParams))
 
 
 def physics_params(settings: Any = None) -> PhysicsParams:
-    """The physics parameters from ``Settings``, its ``physics`` section, or defaults.
+    """Return the physics parameters from ``Settings``, its ``physics`` section, or defaults.
 
     Parameters
     ----------

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -30,6 +30,9 @@ from pipeline.physics.commands import (
 from pipeline.physics.model import SENSOR_LAYOUT, compiled_model, joint_qpos_index
 from pipeline.physics.params import PhysicsParams, physics_params
 from pipeline.robot.model import RobotModel, robot_model
+
+if TYPE_CHECKING:
+    import mujoco
 
 _OFFSETS: dict[str, slice] = {}
 _start = 0
@@ -97,7 +100,7 @@ class PlaybackResult:
         return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
 
     def summary(self) -> dict[str, Any]:
-        """The scalar fields as a flat dict (one row of a physics table)."""
+        """Return the scalar fields as a flat dict (one row of a physics table)."""
         keys = ("stiffness_nm_per_rad", "variant", "fell", "fall_time_s", "min_height_ratio",
                 "max_tilt_deg", "slip_mm", "slip_left_mm", "slip_right_mm",
                 "lift_unloaded_fraction", "n_lifted", "sim_s", "wall_s")  # fmt: skip
@@ -106,7 +109,7 @@ class PlaybackResult:
         return out
 
 
-def _actuator_columns(mj_model) -> np.ndarray:
+def _actuator_columns(mj_model: mujoco.MjModel) -> np.ndarray:
     """Column of the (m, 24) command matrix that drives each actuator, shape (nu,)."""
     import mujoco
 
@@ -116,7 +119,7 @@ def _actuator_columns(mj_model) -> np.ndarray:
     return np.array([NAO_JOINTS.index(n) for n in names])
 
 
-def _initial_state(mj_model, q0: np.ndarray, model: RobotModel) -> np.ndarray:
+def _initial_state(mj_model: mujoco.MjModel, q0: np.ndarray, model: RobotModel) -> np.ndarray:
     import mujoco
 
     data = mujoco.MjData(mj_model)
@@ -141,7 +144,7 @@ def _fallen(
 
 
 def _literal(sens: np.ndarray, t_rec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The literal fall signals: torso height over its settled height, tilt from vertical (deg).
+    """Return the literal fall signals: torso height over its settled height, tilt from vertical (deg).
 
     The settled height is the torso's at the end of the settle (the last frame before
     playback, the StandInit pose).
@@ -153,7 +156,7 @@ def _literal(sens: np.ndarray, t_rec: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return z / z[i0], up
 
 
-def _run(mj_model, state0: np.ndarray, ctrl: np.ndarray, ref: dict, p: PhysicsParams) -> np.ndarray:
+def _run(mj_model: mujoco.MjModel, state0: np.ndarray, ctrl: np.ndarray, ref: dict, p: PhysicsParams) -> np.ndarray:
     """Roll out ``ctrl`` (m, nu) in one-second chunks; recorded sensor rows (k, nsensor)."""
     import mujoco
     from mujoco import rollout

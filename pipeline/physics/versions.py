@@ -36,7 +36,7 @@ def run_label(stiffness: float, variant: str) -> str:
 
 
 def sample_recordings(recordings: pd.DataFrame, per_motion: int, seed: int) -> pd.DataFrame:
-    """A seeded sample of ``per_motion`` recordings of each motion (0 = all).
+    """Draw a seeded sample of ``per_motion`` recordings of each motion (0 = all).
 
     Parameters
     ----------
@@ -71,7 +71,7 @@ def version_trajectories(
     trajectory_fn: Callable[[pd.DataFrame], tuple[pd.DataFrame, Any]],
     versions: tuple[str, ...] = VERSIONS,
 ) -> dict[str, pd.DataFrame | str]:
-    """The exported trajectory of each version of one recording (or why it has none).
+    """Return the exported trajectory of each version of one recording (or why it has none).
 
     Parameters
     ----------

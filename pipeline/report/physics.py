@@ -29,7 +29,18 @@ def physics_summary_path(data: ReportData) -> Path:
 
 
 def read_physics_summary(path: Path) -> pd.DataFrame | None:
-    """The physics summary table, or None when the flow has not run."""
+    """Read the physics summary table, or None when the flow has not run.
+
+    Parameters
+    ----------
+    path : Path
+        The summary CSV (:func:`physics_summary_path`).
+
+    Returns
+    -------
+    DataFrame or None
+        One row per dataset / motion / version, as written by the physics flow.
+    """
     return pd.read_csv(path) if path.is_file() else None
 
 
@@ -85,7 +96,22 @@ def physics_table(summary: pd.DataFrame, dataset: str, label: str) -> tb.Table:
 
 
 def physics_figure(summary: pd.DataFrame, dataset: str, title: str) -> Figure:
-    """Grouped bars per motion: share of recordings that fell in any run, per version."""
+    """Plot grouped bars per motion: share of recordings that fell in any run, per version.
+
+    Parameters
+    ----------
+    summary : DataFrame
+        The physics summary table (:func:`read_physics_summary`).
+    dataset : str
+        The dataset whose rows are plotted.
+    title : str
+        The figure title.
+
+    Returns
+    -------
+    Figure
+        One group of bars per motion, one bar per version (share in [0, 1]).
+    """
     d = summary[(summary["dataset"] == dataset)]
     motions = list(dict.fromkeys(d["motion"]))
     versions = [v for v in VERSION_LABELS if v in set(d["version"])]
@@ -106,7 +132,20 @@ def physics_figure(summary: pd.DataFrame, dataset: str, title: str) -> Figure:
 
 
 def physics_blocks(data: ReportData, fig_dir: Path) -> list[Block]:
-    """The physics check as blocks of the balance section (none when the flow has not run)."""
+    """Build the physics check as blocks of the balance section (none when the flow has not run).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report inputs (locates the summary table).
+    fig_dir : Path
+        Directory the figures are written to.
+
+    Returns
+    -------
+    list of Block
+        Text, table and figure blocks; empty when the physics flow has not run.
+    """
     path = physics_summary_path(data)
     summary = read_physics_summary(path)
     if summary is None or summary.empty:

@@ -76,7 +76,7 @@ def _setting(s: object, name: str, default: object) -> object:
 def true_support(
     angles_df: pd.DataFrame, q0: np.ndarray, s: BalanceSettings, groups: np.ndarray, model: RobotModel
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """The support phase the methods use, the flight mask and the contact phase if known.
+    """Return the support phase the methods use, the flight mask and the contact phase if known.
 
     Returns
     -------
@@ -110,7 +110,18 @@ def true_support(
 
 
 def frame_times(angles_df: pd.DataFrame) -> np.ndarray:
-    """``time_s`` as float64 seconds (``frame / 30`` when absent)."""
+    """Return the frame times ``time_s`` as float64 seconds (``frame / 30`` when absent).
+
+    Parameters
+    ----------
+    angles_df : DataFrame
+        Angle frames, n rows, optionally with ``time_s`` (s) or ``frame`` columns.
+
+    Returns
+    -------
+    ndarray of float64, shape (n,)
+        Time of each frame in seconds (30 fps assumed without ``time_s``).
+    """
     if "time_s" in angles_df.columns:
         return angles_df["time_s"].to_numpy(dtype=np.float64)
     if "frame" in angles_df.columns:
@@ -128,7 +139,7 @@ def core_report(
     phase_out: np.ndarray, phase_in: np.ndarray, flight: np.ndarray, feasible: np.ndarray,
     held: np.ndarray, index: pd.Index,
 ) -> pd.DataFrame:
-    """The :data:`REPORT_CORE_COLUMNS` of a balanced trajectory (world frame, metres)."""
+    """Build the :data:`REPORT_CORE_COLUMNS` of a balanced trajectory (world frame, metres)."""
     names = np.array(PHASE_NAMES, dtype=object)
     leg = [J[nm] for nm in LEG_JOINTS]
     delta = q_out[:, leg] - q_in[:, leg]
@@ -154,7 +165,7 @@ def _planned(
     contact_phase: np.ndarray | None, t: np.ndarray, groups: np.ndarray, s: BalanceSettings,
     model: RobotModel,
 ) -> tuple[np.ndarray, pd.DataFrame]:
-    """The planned method: output angles (n, 24) and its report (core + planned columns)."""
+    """Run the planned method: output angles (n, 24) and its report (core + planned columns)."""
     res = plan_balance(q_in, phase, t, groups, model, PlannedOptions.from_settings(s))
     truth = contact_phase if contact_phase is not None else phase
     q0 = enforce_limits(q_in, model)
@@ -174,8 +185,11 @@ def _abtn(
     contact_phase: np.ndarray | None, t: np.ndarray, groups: np.ndarray, s: BalanceSettings,
     model: RobotModel,
 ) -> tuple[np.ndarray, pd.DataFrame]:
-    """ABTN: output angles (n, 24) and its report (core columns judged against the true
-    support, then ABTN's own columns)."""
+    """Run ABTN: output angles (n, 24) and its report.
+
+    The report holds the core columns judged against the true support, then ABTN's own
+    columns.
+    """
     rule = _setting(s, "support_rule", "contacts")
     bal, rep = abtn_balance(angles_df, s, model, phase=phase if rule == "contacts" else None)
     q = bal[list(NAO_JOINTS)].to_numpy(dtype=np.float64)

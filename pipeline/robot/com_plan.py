@@ -79,7 +79,7 @@ class Stance(NamedTuple):
 
 
 def nominal_stance(model: RobotModel, single_target_x_m: float | None = None) -> Stance:
-    """The StandInit stance of ``model``: soles ``2 · HipOffsetY`` apart (100 mm on NAO).
+    """Return the StandInit stance of ``model``: soles ``2 · HipOffsetY`` apart (100 mm on NAO).
 
     ``single_target_x_m``: the single-support CoM target lies this far ahead of the stance
     ankle's ground projection, on its line (y = 0 in the sole frame); None = the sole's
@@ -101,7 +101,7 @@ def nominal_stance(model: RobotModel, single_target_x_m: float | None = None) ->
 
 
 def inset_polygon(vertices: np.ndarray, margin: float) -> np.ndarray:
-    """A convex CCW polygon (k, 2) shrunk by ``margin`` metres (halfplane clipping).
+    """Shrink a convex CCW polygon (k, 2) by ``margin`` metres (halfplane clipping).
 
     Each edge is moved inward by ``margin`` and the polygon is clipped by it
     (Sutherland-Hodgman), so short edges vanish instead of inverting. Returns (m, 2);
@@ -118,7 +118,7 @@ def inset_polygon(vertices: np.ndarray, margin: float) -> np.ndarray:
         nrm = np.array([-e[1], e[0]]) / length  # inward for CCW
         c = float(nrm @ a) + margin
 
-        def keep(p: np.ndarray, nrm=nrm, c=c) -> float:
+        def keep(p: np.ndarray, nrm: np.ndarray = nrm, c: float = c) -> float:
             return float(nrm @ p) - c
 
         out: list[tuple[float, float]] = []
@@ -181,9 +181,12 @@ def _run_table(phase: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def _widen_switches(phase: np.ndarray, t: np.ndarray, groups: np.ndarray, min_gap_s: float) -> None:
-    """In place: between single-support runs on different feet, at least ``min_gap_s`` of
-    double support (the single runs are shortened on both sides of a short gap), so the
-    CoM has time to cross from one sole to the other with both feet down."""
+    """Widen, in place, the double support between single-support runs on different feet.
+
+    At least ``min_gap_s`` of double support is left between them (the single runs are
+    shortened on both sides of a short gap), so the CoM has time to cross from one sole to
+    the other with both feet down.
+    """
     starts, lengths = _run_table(phase, groups)
     ends = starts + lengths - 1
     for k in range(len(starts) - 1):
@@ -275,8 +278,11 @@ class ComPlan(NamedTuple):
 
 
 def _neighbour_runs(phase: np.ndarray, t: np.ndarray, groups: np.ndarray) -> dict[str, np.ndarray]:
-    """Per frame: time and side of the previous single-support run's end (its first double
-    frame after) and of the next run's start (its first single frame), within the group."""
+    """Return, per frame, the time and side of the neighbouring single-support runs.
+
+    These are the previous run's end (its first double frame after) and the next run's
+    start (its first single frame), within the group.
+    """
     single = phase != DOUBLE
     prev_single = np.concatenate([[False], single[:-1]]) & (
         np.concatenate([[-1], groups[:-1]]) == groups
@@ -358,7 +364,7 @@ def plan_com(
     com_margin_m: float = 0.02,
     smooth_s: float = 0.1,
 ) -> ComPlan:
-    """The planned CoM ground projection of every frame (module docstring).
+    """Plan the CoM ground projection of every frame (module docstring).
 
     Parameters
     ----------

@@ -67,7 +67,7 @@ def envelope_scale(
     tilt_deg: np.ndarray, height_m: np.ndarray, stand_height_m: float, time_s: np.ndarray,
     groups: np.ndarray, max_tilt_deg: float, min_height_ratio: float, window_s: float,
 ) -> np.ndarray:
-    """The per-frame leg scale α ∈ (0, 1] that brings a pose inside the envelope.
+    """Compute the per-frame leg scale α ∈ (0, 1] that brings a pose inside the envelope.
 
     Tilt and height loss are taken as proportional to the legs' deviation from StandInit
     (first order), so α = min(max_tilt / tilt, (1 − min_ratio) / (1 − ratio)); then the
@@ -96,7 +96,20 @@ def envelope_scale(
 
 
 def scale_legs(q: np.ndarray, alpha: np.ndarray) -> np.ndarray:
-    """The legs of ``q`` (n, 24) blended towards StandInit by ``alpha`` (n,); arms kept."""
+    """Blend the legs of ``q`` (n, 24) towards StandInit by ``alpha`` (n,); arms kept.
+
+    Parameters
+    ----------
+    q : ndarray, shape (n, 24)
+        Joint angles in ``NAO_JOINTS`` order, radians.
+    alpha : ndarray, shape (n,)
+        Leg scale per frame in (0, 1]: 1 keeps the legs, 0 gives StandInit's legs.
+
+    Returns
+    -------
+    ndarray, shape (n, 24)
+        A copy of ``q`` with the leg joints scaled towards StandInit, radians.
+    """
     stand = stand_init_vector()
     out = q.copy()
     out[:, _LEG] = stand[_LEG] + alpha[:, None] * (q[:, _LEG] - stand[_LEG])

@@ -76,8 +76,10 @@ class IkResult(NamedTuple):
 def _residuals(
     q: np.ndarray, phase: np.ndarray, target_ref: np.ndarray, width: float, model: RobotModel
 ) -> np.ndarray:
-    """Weighted residuals (n, 9): CoM xy, relative sole position (3), rotation (3), swing
-    clearance shortfall (1).
+    """Return the weighted residuals (n, 9).
+
+    They are CoM xy, relative sole position (3), rotation (3) and swing clearance
+    shortfall (1).
 
     ``target_ref`` (n, 3): CoM target x, y in the reference sole frame and the swing sole's
     least height above the stance sole's plane (NaN: no clearance constraint).
@@ -99,17 +101,22 @@ def _residuals(
 
 
 def _active(phase: np.ndarray, clearance: np.ndarray) -> np.ndarray:
-    """Unknowns in play per frame, (n, 10) bool: both legs in double support, else the stance
-    leg, and the swing leg too where a clearance is required."""
+    """Return the unknowns in play per frame, (n, 10) bool.
+
+    Both legs in double support, else the stance leg, and the swing leg too where a
+    clearance is required.
+    """
     left = np.isin(phase, (DOUBLE, LEFT)) | ((phase == RIGHT) & clearance)
     right = np.isin(phase, (DOUBLE, RIGHT)) | ((phase == LEFT) & clearance)
     return np.concatenate([np.repeat(left[:, None], 5, 1), np.repeat(right[:, None], 5, 1)], 1)
 
 
 def _row_mask(phase: np.ndarray) -> np.ndarray:
-    """(n, 9, 10) Jacobian mask in single support: the CoM rows move the stance leg only, the
-    clearance row the swing leg only (the swing leg follows the human unless it would
-    touch the floor)."""
+    """Return the (n, 9, 10) Jacobian mask of single support.
+
+    The CoM rows move the stance leg only, the clearance row the swing leg only (the
+    swing leg follows the human unless it would touch the floor).
+    """
     mask = np.ones((len(phase), 9, len(IK_COLUMNS)))
     for code, stance, swing in ((LEFT, slice(0, 5), slice(5, 10)), (RIGHT, slice(5, 10), slice(0, 5))):
         m = phase == code

@@ -92,7 +92,7 @@ class PlannedBalance(NamedTuple):
 
 
 def motion_com_world(q: np.ndarray, model: RobotModel) -> np.ndarray:
-    """The motion's CoM ground projection in the world frame, shape (n, 2), metres.
+    """Return the motion's CoM ground projection in the world frame, shape (n, 2), metres.
 
     Measured in the left sole frame relative to the midpoint of the two mapped soles, so
     the midpoint between the human's feet maps to the world origin.
@@ -107,7 +107,7 @@ def blended_reference(
     q_ref: np.ndarray, q_double: np.ndarray, double: np.ndarray, time_s: np.ndarray,
     groups: np.ndarray, blend_s: float,
 ) -> np.ndarray:
-    """References for single-support frames: ``q_ref`` plus the faded neighbouring corrections.
+    """Build references for single-support frames: ``q_ref`` plus the faded neighbouring corrections.
 
     Parameters
     ----------
@@ -163,9 +163,11 @@ def solve_temporal(
     runs: np.ndarray, model: RobotModel, width: float, o: PlannedOptions,
     clearance_m: np.ndarray | None = None,
 ) -> IkResult:
-    """Leg IK with temporal consistency: independent per-frame solves, then ``temporal_passes``
-    re-solves whose reference is the human's angles plus the **time-smoothed** correction
-    (Gaussian, ``smooth_s``, within each phase run).
+    """Solve the leg IK with temporal consistency.
+
+    Independent per-frame solves come first, then ``temporal_passes`` re-solves whose
+    reference is the human's angles plus the **time-smoothed** correction (Gaussian,
+    ``smooth_s``, within each phase run).
 
     Near joint limits the per-frame problem can have two minima (e.g. a deep bow: knee
     straight and ankle pitched, or knee bent); independent solves may flip between them.

@@ -90,7 +90,7 @@ def stability_track(
     stance: Stance,
     model: RobotModel,
 ) -> StabilityTrack:
-    """Static CoM and ZMP margins of angle frames against the support polygon of ``phase``.
+    """Compute static CoM and ZMP margins of angle frames against the support polygon of ``phase``.
 
     Parameters
     ----------
