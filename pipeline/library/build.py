@@ -321,14 +321,7 @@ def build_library(
     cands, raw = _competing(angles_by_recording, candidates_df)
     cands = _with_typicality(cands, raw, lib)
     balanced, figures = _balance_all(raw, balance_fn, balanced_by_recording, settings)
-    fig_df = pd.DataFrame.from_dict(figures, orient="index")
-    for col in (*STABILITY_KEYS, "n_frames", "duration_s"):
-        cands[col] = cands["recording_id"].map(fig_df[col]) if len(fig_df) else np.nan
-    for col in ("n_frames", "n_infeasible"):
-        cands[col] = cands[col].astype("Int64")
-    scored = score_candidates(
-        cands.drop(columns=["eligible_"]), lib, stability_scale_m=lib.stability_scale_m
-    )
+    scored = _scored(cands, figures, lib)
     exports = _Exports(raw, balanced, trajectory_fn or default_trajectory_fn(settings))
     scored, chosen, unavailable = _choose(scored, exports, physics_fn, settings)
     if positions_by_recording is not None and similarity_fn is None:
@@ -339,6 +332,28 @@ def build_library(
                     _lookup(positions_by_recording, row["recording_id"]), similarity_fn)
         for _, row in chosen.iterrows()
     ]  # fmt: skip
+    return _write_library(out, scored, entries, unavailable, dataset, synthetic, lib)
+
+
+def _scored(
+    cands: pd.DataFrame, figures: Mapping[str, dict[str, Any]], lib: LibrarySettings
+) -> pd.DataFrame:
+    """Score the candidates (:func:`score_candidates`) with their stability figures added."""
+    fig_df = pd.DataFrame.from_dict(figures, orient="index")
+    for col in (*STABILITY_KEYS, "n_frames", "duration_s"):
+        cands[col] = cands["recording_id"].map(fig_df[col]) if len(fig_df) else np.nan
+    for col in ("n_frames", "n_infeasible"):
+        cands[col] = cands[col].astype("Int64")
+    return score_candidates(
+        cands.drop(columns=["eligible_"]), lib, stability_scale_m=lib.stability_scale_m
+    )
+
+
+def _write_library(
+    out: Path, scored: pd.DataFrame, entries: list[dict[str, Any]], unavailable: pd.DataFrame,
+    dataset: str, synthetic: bool, lib: LibrarySettings,
+) -> dict[str, Any]:  # fmt: skip
+    """Write the candidates table and library.json to ``out``; return the library.json content."""
     ordered = [c for c in CANDIDATE_COLUMNS if c in scored.columns]
     table = scored[ordered + [c for c in scored.columns if c not in ordered]]
     write_text_atomic(out / CANDIDATES_FILE, table.to_csv(index=False))

@@ -179,6 +179,22 @@ def score_candidates(
     """
     _check_columns(candidates, REQUIRED_COLUMNS)
     w = selection_weights(weights)
+    df = _with_ids(candidates)
+    eligible, pool = candidate_pools(df)
+    df["eligible"] = eligible.to_numpy()
+    df["pool"] = pool.to_numpy()
+    _add_component_scores(df, stability_scale_m)
+    total_w = sum(w.values())
+    df["score_total"] = (
+        w["confidence"] * df["score_confidence"]
+        + w["typicality"] * df["score_typicality"]
+        + w["stability"] * df["score_stability"]
+    ) / total_w
+    return _ranked(df)
+
+
+def _with_ids(candidates: pd.DataFrame) -> pd.DataFrame:
+    """Copy ``candidates`` with string ids and motions; raise on a repeated id per motion."""
     df = candidates.copy().reset_index(drop=True)
     df["recording_id"] = df["recording_id"].astype(str)
     df["motion"] = df["motion"].astype(str)
@@ -187,9 +203,11 @@ def score_candidates(
         raise DataContractError(
             f"repeated recording ids in candidates: {sorted(df.loc[dup, 'recording_id'])[:5]}"
         )
-    eligible, pool = candidate_pools(df)
-    df["eligible"] = eligible.to_numpy()
-    df["pool"] = pool.to_numpy()
+    return df
+
+
+def _add_component_scores(df: pd.DataFrame, stability_scale_m: float) -> None:
+    """Add ``score_confidence`` / ``score_typicality`` (checked) and ``score_stability``, in place."""
     for col in ("confidence", "typicality"):
         values = _as_float(df[col])
         bad = df["eligible"].to_numpy() & ~((values >= 0) & (values <= 1))
@@ -202,12 +220,10 @@ def score_candidates(
         _as_float(df["n_infeasible"]),
         stability_scale_m,
     )
-    total_w = sum(w.values())
-    df["score_total"] = (
-        w["confidence"] * df["score_confidence"]
-        + w["typicality"] * df["score_typicality"]
-        + w["stability"] * df["score_stability"]
-    ) / total_w
+
+
+def _ranked(df: pd.DataFrame) -> pd.DataFrame:
+    """Sort the scored rows deterministically and add ``rank`` and ``selected``."""
     # Deterministic order: eligible first, best total, then the tie-break keys.
     key = pd.DataFrame(
         {
