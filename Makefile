@@ -36,7 +36,7 @@ test-slow: $(VENV)/.installed-dev
 	$(PY) -m pytest -q -m slow $(PYTEST_ARGS)
 
 lint: $(VENV)/.installed-dev
-	$(VENV)/bin/ruff check pipeline flows tests benchmarks
+	$(VENV)/bin/ruff check pipeline flows tests benchmarks scripts
 
 # every figure beside its anchor, same run (<= 10 min): benchmarks/results.json + results.md
 bench: $(VENV)/.installed-dev

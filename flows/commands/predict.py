@@ -47,7 +47,7 @@ def model_folder(models_dir: Path, dataset: str, method: str | None) -> Path:
 def recording_tensor(
     rec: Recording, frames: pd.DataFrame, settings: Settings, feature_set: str, pad_mode: str
 ) -> tuple[np.ndarray, np.ndarray, str]:
-    """The (1, length, F) input of one preprocessed recording in ``feature_set``, and a note."""
+    """Build the (1, length, F) input of one preprocessed recording in ``feature_set``, and a note."""
     from pipeline.preprocess.features import needs_positions
     from pipeline.preprocess.interpolate import resample_recording
     from pipeline.preprocess.tensors import build_tensors, skeleton_columns
