@@ -187,6 +187,38 @@ def bench_fit_predict(epochs: int = 20, per_class: int = 30, n_classes: int = 10
     return out
 
 
+def bench_methods(per_class: int = 20, n_classes: int = 10, latency_repeats: int = 20) -> dict[str, Any]:
+    """Every registered method, with the default settings: fit time (s) and batch-1 latency (ms).
+
+    The same random-walk sequences for all (``per_class`` × ``n_classes`` sequences of
+    40–120 frames × 14 channels); latency is the median ``predict_proba`` of one sequence.
+    """
+    from pipeline.config import load_settings
+    from pipeline.recognition.methods import ESTIMATORS
+
+    settings = load_settings()
+    rng = np.random.default_rng(0)
+    n = n_classes * per_class
+    lengths = rng.integers(40, 121, n)
+    X = np.zeros((n, 120, 14), dtype=np.float32)
+    for i, length in enumerate(lengths):
+        X[i, :length] = np.cumsum(0.05 * rng.standard_normal((length, 14)), axis=0)
+    y = np.repeat(np.arange(n_classes), per_class)
+    out: dict[str, Any] = {"n_sequences": n}
+    for name, spec in ESTIMATORS.items():
+        clf = spec.estimator_class()(**spec.params(settings), seed=0)
+        t0 = time.perf_counter()
+        clf.fit(X, y, lengths)
+        fit_s = time.perf_counter() - t0
+        times = []
+        for i in range(latency_repeats):
+            t0 = time.perf_counter()
+            clf.predict_proba(X[i : i + 1], lengths[i : i + 1])
+            times.append(1e3 * (time.perf_counter() - t0))
+        out[name] = {"fit_s": fit_s, "batch1_ms_p50": statistics.median(times)}
+    return out
+
+
 def run(device: str = "cpu", threads: int | None = None, quick: bool = False) -> dict[str, Any]:
     """All measurements as one JSON-able dict."""
     if threads:
@@ -217,6 +249,7 @@ def run(device: str = "cpu", threads: int | None = None, quick: bool = False) ->
         "cnn_training": train,
         "cnn_inference": bench_inference(dev, repeats=50 if quick else 300),
         "fit_predict": bench_fit_predict(epochs=10 if quick else 20),
+        "methods": bench_methods(per_class=5 if quick else 20, latency_repeats=5 if quick else 20),
     }
     if not quick:
         result["baselines"] = bench_baselines()
@@ -269,7 +302,32 @@ def figures(result: dict[str, Any]) -> list[Any]:
             anchor="CNN predict_proba, same data", anchor_value=fp["cnn"]["predict_s"],
             ratio=fp["cnn"]["predict_s"] / fp["minirocket"]["predict_s"], ratio_meaning="CNN time / MiniRocket time",
         ),
+        *_method_figures(result["methods"]),
     ]
+
+
+def _method_figures(methods: dict[str, Any]) -> list[Any]:
+    """Per method: fit time and batch-1 latency, each against the paper's CNN in the same run."""
+    from benchmarks.common import Figure
+
+    cnn = methods["cnn"]
+    out = []
+    for name, m in methods.items():
+        if name in ("cnn", "n_sequences"):
+            continue
+        out.append(Figure(
+            name=f"method_{name}_fit_vs_cnn",
+            what=f"{name} fit, default settings, {methods['n_sequences']} sequences × ≤120 × 14",
+            value=m["fit_s"], unit="s", anchor="the paper's CNN fit, same data", anchor_value=cnn["fit_s"],
+            ratio=cnn["fit_s"] / m["fit_s"], ratio_meaning="CNN time / this method's time",
+        ))
+        out.append(Figure(
+            name=f"method_{name}_batch1_latency_vs_cnn",
+            what=f"{name} predict_proba of one sequence, p50", value=m["batch1_ms_p50"], unit="ms",
+            anchor="the paper's CNN, same call", anchor_value=cnn["batch1_ms_p50"],
+            ratio=cnn["batch1_ms_p50"] / m["batch1_ms_p50"], ratio_meaning="CNN latency / this method's latency",
+        ))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
