@@ -449,6 +449,7 @@ def _balance_all(
             **stability_figures(report),
             "n_frames": len(angles),
             "duration_s": float(t[-1] - t[0]) if t is not None and t.size else float("nan"),
+            "n_flight_frames": int(report["flight"].astype(bool).sum()) if "flight" in report else 0,
         }
     return balanced, figures
 
@@ -521,10 +522,19 @@ def _export_row(row: pd.Series, exports: _Exports, figures: Mapping[str, Any], o
             "typicality": row["score_typicality"],
             "stability": row["score_stability"],
         },
-        "reason": row["reason"],
+        "reason": row["reason"] + _flight_note(figures[rid].get("n_flight_frames", 0)),
+        "flight_frames": int(figures[rid].get("n_flight_frames", 0)),
         "stability": {k: figures[rid][k] for k in STABILITY_KEYS},
         "physics": {k: (None if v is pd.NA else v) for k, v in physics.items()} or None,
         "timing": _info_dict(info),
         "fidelity": fidelity,
         "files": files,
     }
+
+
+def _flight_note(n_flight: int) -> str:
+    """Return the library's note on a jump in the source recording ("" when there is none)."""
+    if not n_flight:
+        return ""
+    return (f"; the person leaves the floor in {n_flight} frames (a jump): NAO cannot jump, "
+            "so both feet stay on the floor there")

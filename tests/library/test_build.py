@@ -121,6 +121,7 @@ def test_build_writes_the_contract(tmp_path, inputs):
         assert set(ENTRY_KEYS) <= set(entry) and set(entry) - set(ENTRY_KEYS) == {
             "physics",
             "timing",
+            "flight_frames",
         }
         for key, subkeys in ENTRY_SUBKEYS.items():
             assert tuple(entry[key]) == subkeys
@@ -305,3 +306,11 @@ def test_gate_off_exports_the_top_ranked(tmp_path, inputs):
     lib = build_library(angles, cands, tmp_path, dataset="d", synthetic=True,
                         balance_fn=fake_balance, settings=settings)  # fmt: skip
     assert len(lib["entries"]) == 2 and lib["unavailable"] == []
+
+
+def test_flight_note_says_nao_keeps_both_feet_down():
+    from pipeline.library.build import _flight_note
+
+    assert _flight_note(0) == ""
+    note = _flight_note(12)
+    assert "12 frames" in note and "NAO cannot jump" in note and "both feet" in note
