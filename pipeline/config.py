@@ -517,6 +517,8 @@ class RetimeSettings(_Section):
     #: Stated joint acceleration bound, rad/s², on the exported samples (15: a fast bow's
     #: torso angular momentum, absent from the cart-table ZMP, tipped the robot at 50).
     accel_limit_rad_s2: float = Field(15.0, gt=0)
+    #: Acceleration bound of the arms and head, rad/s² (the legs take accel_limit_rad_s2).
+    upper_accel_limit_rad_s2: float = Field(50.0, gt=0)
     #: Sample rate of the retimed trajectory, Hz.
     rate_hz: float = Field(30.0, gt=0)
     #: Arms and head low-passed (Gaussian sigma, s) before retiming; the legs are not.
@@ -584,6 +586,9 @@ class PhysicsSettings(_Section):
     #: fall_tilt_deg from the pose's upright.
     fall_height_ratio: float = Field(0.6, gt=0, lt=1)
     fall_tilt_deg: float = Field(45.0, gt=0, lt=90)
+    #: Also the literal criterion: the same thresholds against the vertical and the settled
+    #: StandInit height (what an outside replay of the exported files applies).
+    literal_fall: bool = True
     #: Verdict margins to the fall criteria (a pass needs both).
     pass_height_ratio: float = Field(0.75, gt=0, le=1)
     pass_tilt_deg: float = Field(25.0, gt=0, lt=90)
