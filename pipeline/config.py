@@ -289,6 +289,14 @@ class ContactsSettings(_Section):
     floor_min_extent_m: float = Field(0.5, gt=0)
     #: Largest accepted tilt of the fitted floor from the body's up, degrees.
     max_floor_tilt_deg: float = Field(20.0, ge=0, le=90)
+    #: Flight from the hip (contacts.hip_flight): on/off; the hip this far above its
+    #: standing height plus the feet's lift, metres; with the torso within this tilt,
+    #: degrees; and a take-off (hip rising faster than this, m/s) within this window, s.
+    hip_flight: bool = True
+    flight_hip_rise_m: float = Field(0.08, gt=0)
+    flight_max_tilt_deg: float = Field(20.0, gt=0, le=90)
+    flight_takeoff_mps: float = Field(0.6, ge=0)
+    flight_window_s: float = Field(0.3, ge=0)
 
     @model_validator(mode="after")
     def _hysteresis(self) -> ContactsSettings:

@@ -26,6 +26,9 @@ off is flight. The rule (docs/PREPROCESS.md, "Foot contacts"):
    floor within ``slip_window_s`` (a loaded foot does not slide; :func:`foot_slip`).
    On < off, so noise near one threshold cannot toggle the state. Phases shorter
    than ``min_phase_s`` are merged into their neighbours.
+6. **Flight from the hip** (``hip_flight``). Kinect v1 keeps the foot joints near the
+   floor through many jumps; a hip higher than standing legs can hold it, reached at
+   a take-off speed with the torso upright, lifts both feet (:func:`hip_flight`).
 
 Everything is vectorised over frames (no per-frame Python loop).
 """
@@ -475,6 +478,70 @@ def _foot_signals(
     return lift, speed
 
 
+def torso_tilt_deg(smoothed: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Angle of SpineBase → SpineShoulder from ``up``, degrees, shape (n,) (NaN unknown)."""
+    torso = _joint(smoothed, "SpineShoulder") - _joint(smoothed, "SpineBase")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (torso @ up) / np.linalg.norm(torso, axis=1)
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def hip_flight(
+    smoothed: np.ndarray,
+    velocity: np.ndarray,
+    floor: Floor,
+    lift: np.ndarray,
+    both_down: np.ndarray,
+    dt: float,
+    settings: ContactsSettings,
+) -> np.ndarray:
+    """Frames where the hip is higher than legs standing on the floor can hold it: flight.
+
+    Kinect v1 tends to keep the Ankle and Foot joints near the floor through a jump,
+    so the feet alone miss flight. The hip cannot: with both feet on the floor,
+    SpineBase stays within its straight-legged standing height plus what the feet
+    rose (heel raise included). A frame is flight when the hip is more than
+    ``flight_hip_rise_m`` above that, the torso is upright (within
+    ``flight_max_tilt_deg``: bending and reaching move Kinect's hip estimate) and the
+    hip rose at a take-off speed (above ``flight_takeoff_mps`` within
+    ``flight_window_s``): a jump leaves the floor fast, a tracking drift does not.
+
+    Parameters
+    ----------
+    smoothed, velocity : ndarray, shape (n, 25, 3)
+        Smoothed joint positions (m) and their velocities (m/s).
+    floor : Floor
+    lift : ndarray, shape (n, 2), metres
+        Foot lifts above their resting heights (NaN unknown).
+    both_down : ndarray, shape (n,), bool
+        Frames the feet alone call double support (they define standing).
+    dt : float
+        Frame period, seconds.
+    settings : ContactsSettings
+
+    Returns
+    -------
+    ndarray, shape (n,), bool
+        All False when fewer than 5 frames show the person standing still upright.
+    """
+    s = settings
+    n = smoothed.shape[0]
+    hip = floor.height(_joint(smoothed, "SpineBase"))
+    upright = torso_tilt_deg(smoothed, floor.normal) < s.flight_max_tilt_deg
+    with np.errstate(invalid="ignore"):
+        foot_lift = np.fmax(np.nanmax(np.where(np.isfinite(lift), lift, -np.inf), axis=1), 0.0)
+        still = _speeds(velocity).max(axis=1) < s.speed_on_mps
+        standing = both_down & still & upright & (foot_lift < s.height_on_m) & np.isfinite(hip)
+        if np.count_nonzero(standing) < 5:
+            return np.zeros(n, dtype=bool)
+        rise = hip - float(np.median(hip[standing])) - foot_lift
+        rising = (velocity[:, JOINT_INDEX["SpineBase"]] @ floor.normal) > s.flight_takeoff_mps
+    half = int(round(s.flight_window_s / dt)) if dt > 0 else 0
+    window = np.ones(2 * half + 1)
+    near_takeoff = np.convolve(rising.astype(np.float64), window, "full")[half : half + n] > 0
+    return (rise > s.flight_hip_rise_m) & upright & near_takeoff
+
+
 def foot_contacts(
     positions: np.ndarray,
     time_s: np.ndarray,
@@ -521,8 +588,14 @@ def foot_contacts(
         enter = reliable & (speed < s.speed_on_mps) & (lift < s.height_on_m)
         moved = (lift > s.height_off_m) | (speed > s.speed_off_mps) | (slip > s.slip_m)
         leave = reliable & ~enter & moved
-    state = hysteresis(enter, leave, initial=True)
     min_frames = int(round(s.min_phase_s / dt)) if dt > 0 else 1
+    if s.hip_flight:
+        first = hysteresis(enter, leave, initial=True)
+        cue = hip_flight(smoothed, velocity, floor, lift, first[:, 0] & first[:, 1], dt, s)
+        cue = _flip_short_runs(cue, min_frames, True)
+        enter = enter & ~cue[:, None]
+        leave = leave | cue[:, None]
+    state = hysteresis(enter, leave, initial=True)
     left = merge_short_phases(state[:, 0], min_frames)
     right = merge_short_phases(state[:, 1], min_frames)
     return FootContacts(left, right, lift, speed, reliable, floor)

@@ -135,3 +135,37 @@ def test_flow_outputs_have_contacts_skeleton_and_floor() -> None:
     # an SDK floor plane on the recording is used as is
     sim.recording.extra["floor_clip_plane"] = [0.0, 1.0, 0.0, 1.0]
     assert preprocess_outputs(sim.recording).floor["source"] == "sdk"
+
+
+def _jumping_skeleton(apex_m: float, rise_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """A person standing 3 s whose body (not the Kinect feet) rises ``apex_m`` and back.
+
+    The rise takes ``rise_s`` each way; Kinect v1 often reports the Ankle and Foot
+    joints on the floor through a jump, which is what the foot joints here do.
+    """
+    from tests.preprocess.skeletons import skeleton_b, to_kinect
+
+    t = np.arange(0.0, 3.0, 1.0 / 30.0)
+    phase = np.clip((t - 1.2) / (2 * rise_s), 0.0, 1.0)
+    height = apex_m * np.sin(np.pi * phase) ** (1.0 if rise_s < 0.3 else 2.0)
+    p = skeleton_b(len(t)) + np.array([0.0, 0.0, 0.95])
+    feet = [JOINT_INDEX[j] for j in ("AnkleLeft", "AnkleRight", "FootLeft", "FootRight")]
+    body = np.setdiff1d(np.arange(25), feet)
+    p[:, body, 2] += height[:, None]
+    return to_kinect(p), t
+
+
+def test_flight_from_the_hip_when_the_kinect_feet_stay_down() -> None:
+    """A jump the foot joints miss is flight; a slow rise of the hip is not."""
+    jump, t = _jumping_skeleton(0.15, 0.17)  # take-off ~1.4 m/s, 0.34 s in the air
+    on = foot_contacts(jump, t, ContactsSettings())
+    off = foot_contacts(jump, t, ContactsSettings(hip_flight=False))
+    flight = ~on.left & ~on.right
+    assert not (~off.left & ~off.right).any()  # the feet alone see no flight
+    assert flight.sum() >= 5  # the middle of the 0.34 s jump, above 8 cm
+    assert not flight[(t < 1.2) | (t > 1.55)].any()
+    low, t = _jumping_skeleton(0.06, 0.17)  # a hop below flight_hip_rise_m (heel raise)
+    assert not (~foot_contacts(low, t).left & ~foot_contacts(low, t).right).any()
+    drift, t = _jumping_skeleton(0.15, 0.8)  # same height, reached at ~0.3 m/s
+    slow = foot_contacts(drift, t, ContactsSettings())
+    assert (slow.left & slow.right).all()

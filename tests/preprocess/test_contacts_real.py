@@ -2,7 +2,8 @@
 
 KG-10 (Kinder-Gator, Kinect v1): the arm-only classes, bow and touch_toes are ≥ 95 %
 double-support frames; every knee_raise / leg_side_lift trial in which the leg visibly
-moves (a knee or ankle rises >= 10 cm) shows single support; jumping_jacks show flight.
+moves (a knee or ankle rises >= 10 cm) shows single support; every jumping_jacks trial
+shows flight (with the hip cue: Kinect v1 keeps the feet down in some jumps).
 Eight of the 80 lift trials do not move the leg that much (four, participants 565 and
 577 knee_raise, not at all): they are reported, not counted.
 """
@@ -92,13 +93,13 @@ def check_contacts(r: dict, min_flight_share: float) -> None:
 
 def test_kg10_subset_contacts(kinder_gator_dir: Path) -> None:
     r = run_contacts(kinder_gator_dir, 6)
-    check_contacts(r, min_flight_share=0.8)
+    check_contacts(r, min_flight_share=1.0)
 
 
 @pytest.mark.slow
 def test_kg10_all_280_contacts(kinder_gator_dir: Path) -> None:
     r = run_contacts(kinder_gator_dir, None)
-    check_contacts(r, min_flight_share=0.9)
+    check_contacts(r, min_flight_share=1.0)
 
 
 def test_utkinect_walk_alternates_single_support(utkinect_dir: Path) -> None:
