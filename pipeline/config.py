@@ -537,6 +537,10 @@ class RetimeSettings(_Section):
     end_pose: EndPose = "return"
     #: Hold at the end (after the return), s.
     end_hold_s: float = Field(0.5, ge=0)
+    #: Servo-sag compensation (pipeline.robot.sag): commands = pose + static torque /
+    #: this stiffness, N·m/rad (0 = off). NAO's position servos sag under load; on one
+    #: leg the stance hip roll's sag tips the robot over at 40–50 N·m/rad.
+    sag_stiffness_nm_per_rad: float = Field(100.0, ge=0)
 
 
 class LibrarySettings(_Section):

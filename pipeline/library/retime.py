@@ -47,6 +47,7 @@ from pipeline.robot.angles import joint_matrix
 from pipeline.robot.com_plan import min_jerk
 from pipeline.robot.model import RobotModel, robot_model
 from pipeline.robot.posture import stand_init_vector
+from pipeline.robot.sag import sag_compensated
 
 #: Peak speed and acceleration of a minimum-jerk move of size D over T: 1.875 D/T, 5.774 D/T².
 _MJ_V, _MJ_A = 1.875, 5.7735
@@ -71,6 +72,7 @@ class RetimeOptions:
     jump_ratio: float = 2.0
     jump_half_frames: int = 3
     max_iterations: int = 40
+    sag_stiffness_nm_per_rad: float = 100.0
 
     @classmethod
     def from_settings(cls, settings: Any | None) -> RetimeOptions:
@@ -341,6 +343,8 @@ def playable_trajectory(
     before = float(np.max(np.abs(np.diff(q, axis=0)) / dt[:, None] / VMAX)) if len(q) > 1 else 0.0
     q, n_jumps = smooth_jumps(q, dt, vlim, o.jump_ratio, o.jump_half_frames) if len(q) > 2 else (q, 0)
     q = smooth_upper_body(q, t, o.smooth_s)
+    if o.sag_stiffness_nm_per_rad > 0:
+        q = enforce_limits(sag_compensated(q, o.sag_stiffness_nm_per_rad, model), model)
     stand = enforce_limits(stand_init_vector()[None], model)[0]
     path, tau, n_lead, t_ret, hold_n = _compose(q, t, stand, o, model)
     grid, out, tw, uniform = _stretch(path, tau, o, model)
