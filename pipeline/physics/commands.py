@@ -18,6 +18,9 @@ from pipeline.robot.kinematics import sole_transforms_matrix
 from pipeline.robot.model import RobotModel
 from pipeline.robot.support import foot_lift_heights
 
+#: A sole this much higher above the other's plane than the other above its: lifted, m.
+_STANCE_GAP_M = 0.005
+
 
 def trajectory_arrays(traj_df: pd.DataFrame, model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
     """Return the times from 0 and the limit-clipped angles of a trajectory.
@@ -105,7 +108,10 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pose_references(q: np.ndarray, model: RobotModel) -> dict[str, np.ndarray]:
-    """Compute the standing reference of each pose, assuming its lower sole rests flat on the floor.
+    """Compute the standing reference of each pose, assuming its stance sole rests flat on the floor.
+
+    The stance sole is the one the other sole is lifted above (by more than 5 mm), else
+    the lower one.
 
     Parameters
     ----------
@@ -122,7 +128,11 @@ def pose_references(q: np.ndarray, model: RobotModel) -> dict[str, np.ndarray]:
     R, p = soles[:, :, :3, :3], soles[:, :, :3, 3]
     # torso origin in each sole frame: R^T (0 - p); its z is the height above that sole
     height = -np.einsum("nkj,nkj->nk", R[..., :, 2], p)
-    foot = np.argmax(height, axis=1)
+    # the stance sole: the other one is lifted above its plane; with neither lifted, the
+    # lower one (a swing leg abducted 45° can put its tilted sole "lower" by that rule)
+    lift = foot_lift_heights(soles)
+    gap = lift[:, 1] - lift[:, 0]
+    foot = np.where(gap > _STANCE_GAP_M, 0, np.where(gap < -_STANCE_GAP_M, 1, np.argmax(height, axis=1)))
     rows = np.arange(len(q))
     return {
         "height": height[rows, foot],
