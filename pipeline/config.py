@@ -623,7 +623,7 @@ class PhysicsSettings(_Section):
     robust_stiffness_scale: float = Field(0.8, gt=0)
     robust_sole_scale: float = Field(0.95, gt=0, le=1)
     #: Physics flow: recordings per motion and version in the physics table (0 = all).
-    sample_per_motion: int = Field(3, ge=0)
+    sample_per_motion: int = Field(0, ge=0)
     sample_seed: int = 0
     #: The library exports only exemplars that pass the physics check.
     gate_library: bool = True
