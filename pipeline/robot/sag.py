@@ -13,10 +13,13 @@ Static torques, by virtual work: with one foot carrying the whole weight, the jo
 hold the potential energy ``V(q) = M g h(q)``, ``h`` the CoM height above that sole's
 plane, so the torque a joint must exert is ``∂V/∂q``. With the weight shared, the
 reactions are split by the lever rule of the CoM between the sole centres (``w`` per
-foot) and the torques superpose: ``τ = M g Σ_f w_f ∂h_f/∂q``. Both feet down, the
-closed chain carries part of that internally, so the compensation there is scaled by
-``|w_left − w_right|``: nothing in a centred stance, all of it once the weight is on
-one foot (continuous through lift-off, where the planned CoM is over the stance sole).
+foot) and the torques superpose: ``τ = M g Σ_f w_f ∂h_f/∂q``. That is what the legs
+carry in parallel (the sagittal joints, bending over both feet) and what the arms and
+head carry whatever the support. Both feet down, the frontal-plane joints (hip and
+ankle roll, HipYawPitch) form a closed chain that carries part of the lateral load as
+internal force, so their compensation there is scaled by ``|w_left − w_right|``:
+nothing in a centred stance, all of it once the weight is on one foot (continuous
+through lift-off, where the planned CoM is over the stance sole).
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ _DOFS: tuple[tuple[int, ...], ...] = tuple(
     (i,) for i in range(len(NAO_JOINTS)) if i not in _HYP
 ) + (_HYP,)
 _FD = 1e-5  # rad, finite-difference step
+#: The closed-chain (frontal-plane) joints of a double stance.
+_CHAIN = np.array([j.endswith(("HipRoll", "AnkleRoll", "HipYawPitch")) for j in NAO_JOINTS])
 
 
 def _com_heights(q: np.ndarray, model: RobotModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -112,8 +117,9 @@ def sag_compensated(
 ) -> np.ndarray:
     """Commands that a servo of the given stiffness sags onto ``q``, shape (n, 24), radians.
 
-    ``q + s τ / k``, with ``τ`` :func:`static_torques` and ``s`` 1 with one foot lifted,
-    ``|w_left − w_right|`` with both down (module docstring). ``stiffness_nm_per_rad``
+    ``q + s τ / k``, with ``τ`` :func:`static_torques` and ``s`` 1, except for the hip
+    and ankle rolls and HipYawPitch with both feet down: ``|w_left − w_right|`` (module
+    docstring). ``stiffness_nm_per_rad``
     0 returns ``q`` unchanged. Joint limits are not applied here (the caller's next
     step enforces them).
     """
@@ -122,5 +128,5 @@ def sag_compensated(
         return q.copy()
     model = model or robot_model()
     w = support_weights(q, model)
-    scale = np.abs(w[:, 0] - w[:, 1])
-    return q + scale[:, None] * static_torques(q, w, model) / float(stiffness_nm_per_rad)
+    scale = np.where(_CHAIN[None, :], np.abs(w[:, 0] - w[:, 1])[:, None], 1.0)
+    return q + scale * static_torques(q, w, model) / float(stiffness_nm_per_rad)

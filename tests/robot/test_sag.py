@@ -73,9 +73,14 @@ def test_static_torques_match_mujoco_on_one_leg(knee_raise) -> None:
     np.testing.assert_allclose(tau[known], tau_sim[known], atol=0.03)  # frictionloss 0.02
 
 
-def test_compensation_is_zero_when_centred_and_off() -> None:
+def test_compensation_in_a_centred_stance_and_off() -> None:
     stand = stand_init_vector()[None]
-    assert np.allclose(sag_compensated(stand, 100.0), stand, atol=1e-4)
+    moved = sag_compensated(stand, 100.0) - stand
+    chain = [NAO_JOINTS.index(j) for j in NAO_JOINTS if j.endswith(("HipRoll", "AnkleRoll", "HipYawPitch"))]
+    assert np.abs(moved[0, chain]).max() < 1e-4  # the closed chain carries a centred stance
+    tau = static_torques(stand, support_weights(stand))
+    np.testing.assert_allclose(moved, np.where(np.isin(np.arange(24), chain), 0.0, tau / 100.0), atol=1e-9)
+    assert 0 < np.abs(moved).max() < np.radians(1.0)  # the pitch joints: under a degree
     q = np.repeat(stand, 3, axis=0)
     assert np.array_equal(sag_compensated(q, 0.0), q)
 
