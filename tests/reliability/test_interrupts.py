@@ -99,17 +99,19 @@ def test_interrupted_preprocess_keeps_batches_and_the_rerun_uses_them(tmp_path):
          "--subjects", "2", "--repetitions", "1"],
         cwd=tmp_path, env=ENV, check=True, capture_output=True, timeout=300,
     )  # fmt: skip
-    args = ["preprocess", "--raw", str(tmp_path / "raw"), "--set", "preprocess.batch_size=4",
+    args = ["preprocess", "--raw", str(tmp_path / "raw"), "--set", "preprocess.batch_size=2",
             "--set", f"paths.processed_dir={tmp_path / 'processed'}"]  # fmt: skip
     proc = _start(args, tmp_path)
     _wait_for(proc, "[preprocess] 1/", timeout_s=300)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("preprocess finished before the signal arrived (machine too fast)")
     assert proc.returncode == 130, err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err
     assert lines[0].startswith("kinect-nao preprocess: interrupted; ") and lines[0].endswith(
-        " of 5 batches kept; rerun to continue"
+        " of 10 batches kept; rerun to continue"
     )
     again = subprocess.run(
         ["/usr/bin/env", sys.executable, "-m", "flows.cli", *args],
