@@ -9,10 +9,10 @@ trajectory every export is written from:
    mapped arm angles carry frame-to-frame jitter (ElbowYaw near a straight elbow) whose
    accelerations would otherwise stretch the whole motion. The legs are left as the
    balance made them (their feet constraints).
-3. **Jumps**: where one joint moves more than ``jump_ratio`` × its (safe) velocity limit
+3. **Jumps**: where one joint moves more than :data:`JUMP_RATIO` × its (safe) velocity limit
    × the frame time in one frame and more than 3× its steps in the neighbouring frames
    (a step of the path itself, e.g. a mapping branch flip),
-   the joint is replaced around the step by a minimum-jerk blend of ``jump_half_frames``
+   the joint is replaced around the step by a minimum-jerk blend of :data:`JUMP_HALF_FRAMES`
    frames either side, so no time stretching has to absorb a discontinuity.
 4. **Lead-in and end**: a minimum-jerk move from :data:`~pipeline.robot.STAND_INIT` to the
    first frame, long enough for the velocity and acceleration bounds (at least
@@ -40,6 +40,7 @@ import numpy as np
 import pandas as pd
 from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
+from pipeline.config import RetimeSettings
 from pipeline.errors import DataContractError
 from pipeline.joints import NAO_JOINTS, NAO_V5_VELOCITY_LIMITS
 from pipeline.robot.abtn import enforce_limits
@@ -54,31 +55,23 @@ _MJ_V, _MJ_A = 1.875, 5.7735
 VMAX: np.ndarray = np.array([NAO_V5_VELOCITY_LIMITS[j] for j in NAO_JOINTS])
 
 
-@dataclass(frozen=True)
-class RetimeOptions:
-    """Bounds and shape of a retimed trajectory (``[retime]`` in pipeline.toml)."""
+#: Path steps (module docstring, step 3): a joint moving more than ``JUMP_RATIO`` × its
+#: safe velocity limit × the frame time in one frame is a jump, blended over
+#: ``JUMP_HALF_FRAMES`` frames either side.
+JUMP_RATIO = 2.0
+JUMP_HALF_FRAMES = 3
+#: Rounds of local time stretching before the uniform fallback (step 5).
+MAX_ITERATIONS = 40
 
-    velocity_safety: float = 0.8
-    #: Leg joints (the torso's pitch and roll come from them: its angular momentum is what
-    #: the cart-table ZMP leaves out); arms and head get ``upper_accel_limit_rad_s2``.
-    accel_limit_rad_s2: float = 15.0
-    upper_accel_limit_rad_s2: float = 50.0
-    rate_hz: float = 30.0
-    smooth_s: float = 0.05
-    min_lead_in_s: float = 1.0
-    end_pose: str = "return"
-    end_hold_s: float = 0.5
-    jump_ratio: float = 2.0
-    jump_half_frames: int = 3
-    max_iterations: int = 40
 
-    @classmethod
-    def from_settings(cls, settings: Any | None) -> RetimeOptions:
-        """From ``settings.retime`` (a Settings), a RetimeSettings, or defaults."""
-        sec = getattr(settings, "retime", settings)
-        if sec is None:
-            return cls()
-        return cls(**{f.name: getattr(sec, f.name) for f in fields(cls) if hasattr(sec, f.name)})
+def retime_settings(settings: Any | None) -> RetimeSettings:
+    """Return the ``[retime]`` section of ``settings`` (a Settings or the section), or the defaults.
+
+    The section's fields, defaults and bounds are defined once, on
+    :class:`~pipeline.config.RetimeSettings`.
+    """
+    section = getattr(settings, "retime", settings)
+    return RetimeSettings() if section is None else section
 
 
 @dataclass(frozen=True)
@@ -126,7 +119,7 @@ def min_jerk_duration(delta: np.ndarray, vmax: np.ndarray, amax: np.ndarray | fl
 _UPPER = np.array([i for i, j in enumerate(NAO_JOINTS) if j[1:4] not in ("Hip", "Kne", "Ank")])
 
 
-def accel_bounds(o: RetimeOptions) -> np.ndarray:
+def accel_bounds(o: RetimeSettings) -> np.ndarray:
     """Return the per-joint acceleration bound, shape (24,), rad/s².
 
     Legs get ``accel_limit_rad_s2``, the rest
@@ -134,8 +127,8 @@ def accel_bounds(o: RetimeOptions) -> np.ndarray:
 
     Parameters
     ----------
-    o : RetimeOptions
-        The retiming options.
+    o : RetimeSettings
+        The ``[retime]`` section.
 
     Returns
     -------
@@ -243,7 +236,7 @@ def _violations(t: np.ndarray, q: np.ndarray, vlim: np.ndarray, amax: np.ndarray
 
 
 def _stretch(
-    path: np.ndarray, tau: np.ndarray, o: RetimeOptions, model: RobotModel
+    path: np.ndarray, tau: np.ndarray, o: RetimeSettings, model: RobotModel
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """Dilate the segments of ``path`` locally in time until the samples meet the bounds.
 
@@ -252,7 +245,7 @@ def _stretch(
     vlim = o.velocity_safety * VMAX
     seg = np.diff(tau)
     lam = np.ones(len(seg))
-    for _ in range(o.max_iterations):
+    for _ in range(MAX_ITERATIONS):
         tw = np.concatenate([[0.0], np.cumsum(seg * lam)])
         t, q = _resample(path, tw, o.rate_hz)
         q = enforce_limits(q, model)
@@ -274,7 +267,7 @@ def _stretch(
 
 
 def _compose(
-    q: np.ndarray, t: np.ndarray, stand: np.ndarray, o: RetimeOptions, model: RobotModel
+    q: np.ndarray, t: np.ndarray, stand: np.ndarray, o: RetimeSettings, model: RobotModel
 ) -> tuple[np.ndarray, np.ndarray, int, float, int]:
     """Lead-in + motion + return + hold as one path (m, 24) with nominal times (m,).
 
@@ -333,13 +326,13 @@ def playable_trajectory(
         the velocity limit and every second difference within ``accel_limit_rad_s2``.
     info : RetimeInfo
     """
-    o = RetimeOptions.from_settings(settings)
+    o = retime_settings(settings)
     model = model or robot_model()
     t, q = _source(balanced_df, model)
     vlim = o.velocity_safety * VMAX
     dt = np.diff(t)
     before = float(np.max(np.abs(np.diff(q, axis=0)) / dt[:, None] / VMAX)) if len(q) > 1 else 0.0
-    q, n_jumps = smooth_jumps(q, dt, vlim, o.jump_ratio, o.jump_half_frames) if len(q) > 2 else (q, 0)
+    q, n_jumps = smooth_jumps(q, dt, vlim, JUMP_RATIO, JUMP_HALF_FRAMES) if len(q) > 2 else (q, 0)
     q = smooth_upper_body(q, t, o.smooth_s)
     stand = enforce_limits(stand_init_vector()[None], model)[0]
     path, tau, n_lead, t_ret, hold_n = _compose(q, t, stand, o, model)

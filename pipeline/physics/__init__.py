@@ -8,18 +8,18 @@ Public API (shapes and units in each docstring):
   centre of pressure), :class:`Variant` (friction / damping / delay perturbation);
 * verdict: :func:`check_trajectory` → :class:`PhysicsVerdict` over ``physics.stiffnesses``
   and the robust variant;
-* parameters: :class:`PhysicsParams`, :func:`physics_params` (the ``[physics]`` section).
+* parameters: :func:`physics_params` → the ``[physics]`` section,
+  :class:`~pipeline.config.PhysicsSettings` (its defaults and bounds are defined there).
 
 ``mujoco`` is imported only when a model is compiled or simulated.
 """
 
 from pipeline.physics.model import build_nao_mjcf
-from pipeline.physics.params import PhysicsParams, physics_params
+from pipeline.physics.params import physics_params
 from pipeline.physics.playback import PlaybackResult, Variant, simulate_playback
 from pipeline.physics.verdict import PhysicsVerdict, check_trajectory, run_variants
 
 __all__ = [
-    "PhysicsParams",
     "PhysicsVerdict",
     "PlaybackResult",
     "Variant",

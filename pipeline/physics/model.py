@@ -23,8 +23,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from pipeline.config import PhysicsSettings
 from pipeline.joints import NAO_V5_EFFORT_LIMITS
-from pipeline.physics.params import PhysicsParams
 from pipeline.robot.kinematics import Chain, _walk, table_i_chains
 from pipeline.robot.model import RobotModel, robot_model
 from pipeline.robot.support import SOLE_OUTLINE_OUTWARD_M
@@ -177,7 +177,7 @@ SENSOR_LAYOUT: tuple[tuple[str, int], ...] = (
 def build_nao_mjcf(
     model: RobotModel | None = None,
     stiffness_nm_per_rad: float = 50.0,
-    params: PhysicsParams | None = None,
+    params: PhysicsSettings | None = None,
     *,
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
@@ -191,8 +191,8 @@ def build_nao_mjcf(
         Masses, local CoMs, link lengths and joint limits (default V5).
     stiffness_nm_per_rad : float
         Servo stiffness (position actuator kp) of every joint, N·m/rad.
-    params : PhysicsParams, optional
-        Time step, damping, armature, friction (defaults: :class:`PhysicsParams`).
+    params : PhysicsSettings, optional
+        Time step, damping, armature, friction (defaults: the ``[physics]`` section's).
     friction, damping_nms_per_rad : float, optional
         Override ``params.friction`` / ``params.servo_damping_nms_per_rad``.
     sole_scale : float
@@ -206,17 +206,38 @@ def build_nao_mjcf(
         boxes ``l_sole`` / ``r_sole``, a ``floor`` plane and the sensors of
         :data:`SENSOR_LAYOUT`.
     """
-    model = model or robot_model()
-    p = params or PhysicsParams()
+    resolved = _model_parameters(params, friction, damping_nms_per_rad)
+    return _mjcf(model or robot_model(), stiffness_nm_per_rad, *resolved, sole_scale)
+
+
+def _model_parameters(
+    params: PhysicsSettings | None, friction: float | None, damping_nms_per_rad: float | None
+) -> tuple[float, float, float, float, float]:
+    """(time step, armature, friction loss, sole friction, servo damping) of the MJCF."""
+    p = params if params is not None else PhysicsSettings()
     mu = p.friction if friction is None else friction
     kv = p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
+    return p.timestep_s, p.armature_kgm2, p.frictionloss_nm, mu, kv
+
+
+def _mjcf(
+    model: RobotModel,
+    stiffness_nm_per_rad: float,
+    timestep_s: float,
+    armature_kgm2: float,
+    frictionloss_nm: float,
+    mu: float,
+    kv: float,
+    sole_scale: float,
+) -> str:
+    """Return the MJCF document of :func:`build_nao_mjcf` from its resolved parameters."""
     chains = "".join(_chain_xml(model, rows, sole_scale) for _, rows in chain_geometry(model))
     return (
         '<mujoco model="nao_v5_from_tables">'
         '<compiler angle="radian" autolimits="true" boundmass="1e-6" boundinertia="1e-9"/>'
-        f'<option timestep="{p.timestep_s:.9g}" integrator="implicitfast" cone="elliptic"/>'
+        f'<option timestep="{timestep_s:.9g}" integrator="implicitfast" cone="elliptic"/>'
         "<default>"
-        f'<joint armature="{p.armature_kgm2:.9g}" frictionloss="{p.frictionloss_nm:.9g}" damping="0"/>'
+        f'<joint armature="{armature_kgm2:.9g}" frictionloss="{frictionloss_nm:.9g}" damping="0"/>'
         '<geom contype="0" conaffinity="0"/>'
         f'<default class="sole"><geom contype="1" conaffinity="1" condim="3" friction="{mu:.9g} 0.005 0.0001" rgba="0.2 0.2 0.8 1"/></default>'
         "</default>"
@@ -235,21 +256,39 @@ def build_nao_mjcf(
     )
 
 
-@lru_cache(maxsize=16)
 def compiled_model(
     stiffness_nm_per_rad: float,
-    params: PhysicsParams,
+    params: PhysicsSettings,
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
     version: str = "V5",
     sole_scale: float = 1.0,
 ) -> mujoco.MjModel:
-    """Compile the NAO ``mujoco.MjModel`` (cached per stiffness / parameters / variant)."""
+    """Compile the NAO ``mujoco.MjModel`` (cached per stiffness / model parameters / variant).
+
+    The cache key is what the MJCF depends on: the stiffness, the resolved time step,
+    armature, friction loss, friction and damping, the robot version and the sole scale.
+    """
+    resolved = _model_parameters(params, friction, damping_nms_per_rad)
+    return _compiled(stiffness_nm_per_rad, *resolved, version, sole_scale)
+
+
+@lru_cache(maxsize=16)
+def _compiled(
+    stiffness_nm_per_rad: float,
+    timestep_s: float,
+    armature_kgm2: float,
+    frictionloss_nm: float,
+    mu: float,
+    kv: float,
+    version: str,
+    sole_scale: float,
+) -> mujoco.MjModel:
     import mujoco
 
-    xml = build_nao_mjcf(
-        robot_model(version), stiffness_nm_per_rad, params,
-        friction=friction, damping_nms_per_rad=damping_nms_per_rad, sole_scale=sole_scale,
+    xml = _mjcf(
+        robot_model(version), stiffness_nm_per_rad, timestep_s, armature_kgm2, frictionloss_nm,
+        mu, kv, sole_scale,
     )  # fmt: skip
     return mujoco.MjModel.from_xml_string(xml)
 

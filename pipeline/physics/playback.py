@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from pipeline.config import PhysicsSettings
 from pipeline.joints import NAO_JOINTS
 from pipeline.physics import metrics
 from pipeline.physics.commands import (
@@ -28,7 +29,7 @@ from pipeline.physics.commands import (
     trajectory_arrays,
 )
 from pipeline.physics.model import SENSOR_LAYOUT, compiled_model, joint_qpos_index
-from pipeline.physics.params import PhysicsParams, physics_params
+from pipeline.physics.params import physics_params
 from pipeline.robot.model import RobotModel, robot_model
 
 if TYPE_CHECKING:
@@ -135,7 +136,7 @@ def _initial_state(mj_model: mujoco.MjModel, q0: np.ndarray, model: RobotModel) 
 
 
 def _fallen(
-    sens: np.ndarray, ref: dict[str, np.ndarray], p: PhysicsParams
+    sens: np.ndarray, ref: dict[str, np.ndarray], p: PhysicsSettings
 ) -> tuple[np.ndarray, np.ndarray]:
     """Height ratio and tilt error (deg) of recorded frames against their pose references."""
     ratio = sens[:, _OFFSETS["torso_pos"]][:, 2] / ref["height"]
@@ -156,7 +157,7 @@ def _literal(sens: np.ndarray, t_rec: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return z / z[i0], up
 
 
-def _run(mj_model: mujoco.MjModel, state0: np.ndarray, ctrl: np.ndarray, ref: dict, p: PhysicsParams) -> np.ndarray:
+def _run(mj_model: mujoco.MjModel, state0: np.ndarray, ctrl: np.ndarray, ref: dict, p: PhysicsSettings) -> np.ndarray:
     """Roll out ``ctrl`` (m, nu) in one-second chunks; recorded sensor rows (k, nsensor)."""
     import mujoco
     from mujoco import rollout
@@ -196,7 +197,7 @@ def simulate_playback(
         found kinematically, :func:`~pipeline.physics.commands.lifted_feet`).
     stiffness_nm_per_rad : float
         Servo stiffness of every joint.
-    settings : Settings, PhysicsParams or None
+    settings : Settings, PhysicsSettings or None
         The ``[physics]`` parameters (:func:`~pipeline.physics.params.physics_params`).
     variant : Variant, optional
         Friction / damping / command-delay perturbation (default nominal).
@@ -234,7 +235,7 @@ def _result(
     t: np.ndarray,
     lifted: np.ndarray,
     ref: dict,
-    p: PhysicsParams,
+    p: PhysicsSettings,
     stiffness: float,
     name: str,
     wall: float,

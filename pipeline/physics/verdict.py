@@ -22,7 +22,8 @@ from typing import Any
 
 import pandas as pd
 
-from pipeline.physics.params import PhysicsParams, physics_params
+from pipeline.config import PhysicsSettings
+from pipeline.physics.params import physics_params
 from pipeline.physics.playback import PlaybackResult, Variant, simulate_playback
 from pipeline.robot.model import RobotModel
 
@@ -66,7 +67,7 @@ class PhysicsVerdict:
         }
 
 
-def run_variants(params: PhysicsParams) -> list[tuple[float, Variant]]:
+def run_variants(params: PhysicsSettings) -> list[tuple[float, Variant]]:
     """(stiffness, variant) of every run of a check, nominal runs first."""
     runs = [(float(k), Variant()) for k in params.stiffnesses]
     if params.robust_variant:
@@ -84,9 +85,9 @@ def run_variants(params: PhysicsParams) -> list[tuple[float, Variant]]:
     return runs
 
 
-def run_failure(r: PlaybackResult, params: PhysicsParams | None) -> str:
+def run_failure(r: PlaybackResult, params: PhysicsSettings | None) -> str:
     """Why one run fails the verdict ("" when it passes)."""
-    p = params or PhysicsParams()
+    p = params if params is not None else PhysicsSettings()
     where = f"at {r.stiffness_nm_per_rad:g} N·m/rad" + (
         "" if r.variant == "nominal" else f" ({r.variant})"
     )
@@ -113,7 +114,7 @@ def check_trajectory(
     ----------
     traj_df : DataFrame
         ``time_s`` + ``NAO_JOINTS`` (see :func:`~pipeline.physics.playback.simulate_playback`).
-    settings : Settings, PhysicsParams or None
+    settings : Settings, PhysicsSettings or None
         ``[physics]`` parameters.
     model : RobotModel, optional
 

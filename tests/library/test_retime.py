@@ -46,9 +46,9 @@ def check_bounds(traj: pd.DataFrame, settings: RetimeSettings) -> None:
     # the per-frame check: no angle step above the velocity limit x frame time
     assert np.all(np.abs(np.diff(q, axis=0)) <= VMAX * dt[:, None] + 1e-9)
     a = np.diff(v, axis=0) / ((dt[1:] + dt[:-1]) / 2)[:, None]
-    from pipeline.library.retime import RetimeOptions, accel_bounds
+    from pipeline.library.retime import accel_bounds, retime_settings
 
-    amax = accel_bounds(RetimeOptions.from_settings(settings))
+    amax = accel_bounds(retime_settings(settings))
     assert np.all(np.abs(a) <= amax + 1e-6)
     legs = [J[j] for j in J if j[1:4] in ("Hip", "Kne", "Ank")]
     assert np.all(np.abs(a[:, legs]) <= settings.accel_limit_rad_s2 + 1e-6)  # legs: the stated bound

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.config import PhysicsSettings
 from pipeline.errors import DataContractError
-from pipeline.physics import PhysicsParams, check_trajectory, metrics, simulate_playback
+from pipeline.physics import check_trajectory, metrics, simulate_playback
 from tests.physics.conftest import lift_right_foot, stand_trajectory
 
 
@@ -48,7 +49,7 @@ def test_lifting_a_foot_over_the_stance_foot_unloads_it():
 
 
 def test_lifting_a_foot_without_shifting_the_weight_fails():
-    verdict = check_trajectory(lift_right_foot(0.0), PhysicsParams(robust_variant=False))
+    verdict = check_trajectory(lift_right_foot(0.0), PhysicsSettings(robust_variant=False))
     assert not verdict.passed
 
 
