@@ -21,8 +21,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
-import time  # noqa: E402
-from collections.abc import Callable  # noqa: E402
 from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -31,6 +29,7 @@ import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
+from benchmarks.common import best_of  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.config import PreprocessSettings  # noqa: E402
 from pipeline.joints import JOINT_INDEX  # noqa: E402
@@ -133,23 +132,10 @@ def load_inputs(synthetic: bool, limit: int | None, seed: int = 0) -> tuple[list
     return recs, f"synthetic (seed {seed})"
 
 
-def _best_of(fn: Callable[[], Any], repeats: int) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def run(synthetic: bool = False, limit: int | None = None, repeats: int = 3) -> dict[str, Any]:
-    """Time each stage over all input recordings; return the result record."""
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-    recs, source = load_inputs(synthetic, limit)
-    s = PreprocessSettings()
-    resampled = [resample_recording(r, s.sample_rate_hz, s.inferred, s.max_gap_s)[0] for r in recs]
-    n_out = sum(r.n_frames for r in resampled)
+def _stage_seconds(
+    recs: list[Recording], resampled: list[Any], s: PreprocessSettings, repeats: int
+) -> dict[str, float]:
+    """Best-of-``repeats`` wall time of each stage (and of the bare primitives), seconds."""
     raws = [nao_angle_array(r.positions, r.valid, clamp=False) for r in resampled]
     lo, hi = float32_limits()
 
@@ -175,23 +161,34 @@ def run(synthetic: bool = False, limit: int | None = None, repeats: int = 3) -> 
             if res.n_frames >= s.savgol_window:
                 savgol_filter(y[:, :24], s.savgol_window, s.savgol_order, axis=0, mode="interp")
 
-    seconds = {
-        "bare_primitives": _best_of(bare_primitives, repeats),
-        "resample": _best_of(
+    return {
+        "bare_primitives": best_of(bare_primitives, repeats),
+        "resample": best_of(
             lambda: [
                 resample_recording(r, s.sample_rate_hz, s.inferred, s.max_gap_s) for r in recs
             ],
             repeats,
         ),
-        "map": _best_of(
+        "map": best_of(
             lambda: [nao_angle_array(r.positions, r.valid, clamp=False) for r in resampled], repeats
         ),
-        "smooth_clamp": _best_of(smooth_clamp, repeats),
-        "spline_map_smooth": _best_of(pipeline_stages, repeats),
-        "preprocess_recording": _best_of(
+        "smooth_clamp": best_of(smooth_clamp, repeats),
+        "spline_map_smooth": best_of(pipeline_stages, repeats),
+        "preprocess_recording": best_of(
             lambda: [preprocess_recording(r, s) for r in recs], repeats
         ),
     }
+
+
+def run(synthetic: bool = False, limit: int | None = None, repeats: int = 3) -> dict[str, Any]:
+    """Time each stage over all input recordings; return the result record."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    recs, source = load_inputs(synthetic, limit)
+    s = PreprocessSettings()
+    resampled = [resample_recording(r, s.sample_rate_hz, s.inferred, s.max_gap_s)[0] for r in recs]
+    n_out = sum(r.n_frames for r in resampled)
+    seconds = _stage_seconds(recs, resampled, s, repeats)
     fps = {k: n_out / v for k, v in seconds.items()}
     return {
         "benchmark": "preprocess",

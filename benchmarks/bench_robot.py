@@ -29,9 +29,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import tempfile  # noqa: E402
-import time  # noqa: E402
 import xml.etree.ElementTree as ET  # noqa: E402
-from collections.abc import Callable  # noqa: E402
 from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -40,6 +38,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
+from benchmarks.common import best_of  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
@@ -92,16 +91,6 @@ def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
     return out
 
 
-def best_time(fn: Callable[[], Any], repeats: int) -> float:
-    """Smallest wall time of ``repeats`` calls, seconds."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def pinocchio_model() -> tuple[Any, Any, np.ndarray, np.ndarray]:
     """Pinocchio model of the mesh-stripped URDF with a free-flyer root."""
     import pinocchio as pin
@@ -132,6 +121,50 @@ def pinocchio_loop(
     return out
 
 
+def _com_loop_figures(q: np.ndarray, t_vec: float, max_loop_s: float, machine: dict[str, Any]) -> dict[str, Any]:
+    """The Pinocchio-loop CoM timing beside the vectorised one (``t_vec``), result keys."""
+    if not URDF_PATH.is_file():
+        return {"com_pinocchio_loop": {"skipped": f"URDF not found at {URDF_PATH}"}}
+    frames = len(q)
+    pin, model, idx, q0 = pinocchio_model()
+    machine["pinocchio"] = pin.__version__
+    sub = q[:SUBSET]
+    t_sub = best_of(lambda: pinocchio_loop(sub, pin, model, idx, q0), 1)
+    predicted = t_sub * frames / len(sub)
+    if predicted <= max_loop_s and frames > len(sub):
+        t_loop = best_of(lambda: pinocchio_loop(q, pin, model, idx, q0), 1)
+        timed, extrapolated = frames, False
+    else:
+        t_loop, timed, extrapolated = predicted, len(sub), frames > len(sub)
+    ref = pinocchio_loop(q[:timed] if timed < frames else q, pin, model, idx, q0)
+    err = np.abs(whole_body_com(q[: len(ref)]) - ref).max()
+    return {
+        "com_pinocchio_loop": {
+            "seconds": t_loop, "frames_per_s": frames / t_loop, "frames_timed": timed,
+            "extrapolated_from_subset": extrapolated,
+            "max_abs_difference_m": float(err),
+        },
+        "speedup_vectorised_over_pinocchio_loop": t_loop / t_vec,
+    }  # fmt: skip
+
+
+def _abtn_figures(df: pd.DataFrame, frames: int, repeats: int) -> dict[str, Any]:
+    """ABTN frames/s on one input (best of ``repeats``), its stage counts and stability."""
+    holder: dict[str, Any] = {}
+
+    def once() -> None:
+        holder["out"] = balance_trajectory(df)
+
+    t = best_of(once, repeats)
+    _, report = holder["out"]
+    return {
+        "seconds": t, "frames_per_s": frames / t,
+        "meets_target": frames / t >= TARGET_ABTN_FRAMES_PER_S,
+        "stage_counts": report["stage"].value_counts().to_dict(),
+        **stability_summary(report),
+    }  # fmt: skip
+
+
 def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn: bool = True) -> dict[str, Any]:
     """Run the benchmark and return its results (also written as JSON)."""
     q = random_configurations(frames)
@@ -147,49 +180,15 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn
             "cpu_count": os.cpu_count(),
         },  # fmt: skip
     }
-    t_vec = best_time(lambda: whole_body_com(q), repeats)
+    t_vec = best_of(lambda: whole_body_com(q), repeats)
     res["com_vectorised"] = {"seconds": t_vec, "frames_per_s": frames / t_vec}
-
-    if URDF_PATH.is_file():
-        pin, model, idx, q0 = pinocchio_model()
-        res["machine"]["pinocchio"] = pin.__version__
-        sub = q[:SUBSET]
-        t_sub = best_time(lambda: pinocchio_loop(sub, pin, model, idx, q0), 1)
-        predicted = t_sub * frames / len(sub)
-        if predicted <= max_loop_s and frames > len(sub):
-            t_loop = best_time(lambda: pinocchio_loop(q, pin, model, idx, q0), 1)
-            timed, extrapolated = frames, False
-        else:
-            t_loop, timed, extrapolated = predicted, len(sub), frames > len(sub)
-        ref = pinocchio_loop(q[:timed] if timed < frames else q, pin, model, idx, q0)
-        err = np.abs(whole_body_com(q[: len(ref)]) - ref).max()
-        res["com_pinocchio_loop"] = {
-            "seconds": t_loop, "frames_per_s": frames / t_loop, "frames_timed": timed,
-            "extrapolated_from_subset": extrapolated,
-            "max_abs_difference_m": float(err),
-        }  # fmt: skip
-        res["speedup_vectorised_over_pinocchio_loop"] = t_loop / t_vec
-    else:
-        res["com_pinocchio_loop"] = {"skipped": f"URDF not found at {URDF_PATH}"}
-
+    res.update(_com_loop_figures(q, t_vec, max_loop_s, res["machine"]))
     inputs = () if not abtn else (
         ("abtn_designed_flat_mode", designed_motions(frames)),
         ("abtn_random_configurations", pd.DataFrame(q, columns=list(NAO_JOINTS))),
     )
     for name, df in inputs:
-        holder: dict[str, Any] = {}
-
-        def once(df: pd.DataFrame = df, holder: dict[str, Any] = holder) -> None:
-            holder["out"] = balance_trajectory(df)
-
-        t = best_time(once, repeats)
-        _, report = holder["out"]
-        res[name] = {
-            "seconds": t, "frames_per_s": frames / t,
-            "meets_target": frames / t >= TARGET_ABTN_FRAMES_PER_S,
-            "stage_counts": report["stage"].value_counts().to_dict(),
-            **stability_summary(report),
-        }  # fmt: skip
+        res[name] = _abtn_figures(df, frames, repeats)
     res["target_abtn_frames_per_s"] = TARGET_ABTN_FRAMES_PER_S
     if abtn:
         with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})

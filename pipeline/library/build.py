@@ -266,42 +266,26 @@ def build_library(
     Parameters
     ----------
     angles_by_recording : mapping recording_id → DataFrame
-        Raw mapped (unbalanced) angles of each candidate: ``time_s`` (s) and the 24
-        :data:`~pipeline.joints.NAO_JOINTS`, radians, one row per frame.
+        Raw mapped (unbalanced) angles of each candidate: ``time_s`` + the 24 NAO joints, rad.
     candidates_df : DataFrame
-        One row per candidate recording: ``recording_id``, ``motion``, ``confidence``
-        (recogniser probability of the true class); optional ``correct`` (bool: predicted
-        class == motion; only these compete unless a motion has none), ``subject``,
-        ``typicality`` (else computed by DTW to the class medoid), any other columns.
+        One row per candidate: ``recording_id``, ``motion``, ``confidence`` (recogniser
+        probability of the true class); optional ``correct`` (only these compete unless a
+        motion has none), ``subject``, ``typicality`` (else DTW to the class medoid).
     out_dir : str or Path
-        The library folder (``models/motion_library``).
-    dataset : str
-        Dataset name recorded in library.json.
-    synthetic : bool
-        Whether the recordings are synthetic (recorded in library.json).
-    balance_fn : callable, optional
-        ``balance_fn(angles_df) -> (balanced_df, report_df)``; default
-        ``pipeline.robot.balance_trajectory(angles_df, settings.balance)``.
-    similarity_fn : callable, optional
-        ``similarity_fn(positions, angles_df) -> scores`` with ``wbf`` / ``llf``; default
-        ``pipeline.preprocess.similarity.imitation_scores`` when positions are given.
-    positions_by_recording : mapping recording_id → array (n, 25, 3), optional
-        Human skeletons (Kinect metres, frames aligned with the angles) for WBF / LLF;
-        without them the similarity figures are null.
+        The library folder (``models/motion_library/<dataset>``).
+    dataset, synthetic : str, bool
+        Recorded in library.json.
+    balance_fn, trajectory_fn, physics_fn : callable, optional
+        :data:`BalanceFn`, :data:`TrajectoryFn`, :data:`PhysicsFn` (default: ``default_*_fn``;
+        physics with ``physics.gate_library``). Each motion exports its best-ranked candidate
+        that passes the physics check, else it is listed under ``unavailable``.
+    similarity_fn, positions_by_recording : optional
+        ``similarity_fn(positions, angles_df) -> scores`` (``wbf`` / ``llf``; default
+        :func:`default_similarity_fn`) and the skeletons (n, 25, 3) it needs (else null).
     settings : Settings, optional
-        ``settings.library`` (weights, DTW, stability scale, lead-in) and
-        ``settings.balance``; defaults when omitted.
+        ``library``, ``balance``, ``retime`` and ``physics`` sections (default Settings()).
     balanced_by_recording : mapping recording_id → (balanced_df, report_df), optional
-        Precomputed ABTN results; ``balance_fn`` runs only for candidates not in it.
-    trajectory_fn : callable, optional
-        Balanced frames → exported trajectory (:data:`TrajectoryFn`); default
-        :func:`default_trajectory_fn` (retimed, StandInit first).
-    physics_fn : callable, optional
-        Exported trajectory → physics verdict (:data:`PhysicsFn`). With one, or with
-        ``settings.physics.gate_library`` (default :func:`default_physics_fn`), each motion
-        exports its best-ranked candidate that passes; a motion where none of the first
-        ``physics.max_checks_per_motion`` passes is listed under ``unavailable`` with the
-        reason instead of being exported.
+        Precomputed balance results; ``balance_fn`` runs for the other candidates only.
 
     Returns
     -------
@@ -310,29 +294,66 @@ def build_library(
 
     Raises
     ------
-    DataContractError
-        Missing candidate columns, a competing candidate without angles, bad trajectories.
-    PipelineError
-        The balance / similarity stage is needed but not importable.
+    DataContractError, PipelineError
+        Bad candidates or trajectories; a needed balance / similarity stage not importable.
     """
     settings = settings if settings is not None else Settings()
+    scored, chosen, unavailable, exports, figures = _ranked(
+        angles_by_recording, candidates_df, balance_fn, balanced_by_recording, trajectory_fn,
+        physics_fn, settings,
+    )  # fmt: skip
+    out, lib = Path(out_dir), settings.library
+    entries = _export_chosen(chosen, exports, figures, out, dataset, lib.lead_in_s,
+                             positions_by_recording, similarity_fn)  # fmt: skip
+    return _write_library(out, scored, entries, unavailable, dataset, synthetic, lib)
+
+
+def _ranked(
+    angles_by_recording: Mapping[str, pd.DataFrame],
+    candidates_df: pd.DataFrame,
+    balance_fn: BalanceFn | None,
+    balanced_by_recording: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None,
+    trajectory_fn: TrajectoryFn | None,
+    physics_fn: PhysicsFn | None,
+    settings: Settings,
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, _Exports, dict[str, dict[str, Any]]]:
+    """Typicality, balance, scores and the (physics-gated) choice of :func:`build_library`.
+
+    Returns the scored candidates, the chosen row per motion, the motions left
+    unavailable, the exported trajectories and each candidate's stability figures.
+    """
     lib = settings.library
-    out = Path(out_dir)
     cands, raw = _competing(angles_by_recording, candidates_df)
     cands = _with_typicality(cands, raw, lib)
     balanced, figures = _balance_all(raw, balance_fn, balanced_by_recording, settings)
     scored = _scored(cands, figures, lib)
     exports = _Exports(raw, balanced, trajectory_fn or default_trajectory_fn(settings))
     scored, chosen, unavailable = _choose(scored, exports, physics_fn, settings)
+    return scored, chosen, unavailable, exports, figures
+
+
+def _export_chosen(
+    chosen: pd.DataFrame,
+    exports: _Exports,
+    figures: Mapping[str, dict[str, Any]],
+    out: Path,
+    dataset: str,
+    lead_in_s: float,
+    positions_by_recording: Mapping[str, np.ndarray] | None,
+    similarity_fn: SimilarityFn | None,
+) -> list[dict[str, Any]]:
+    """Export every chosen candidate (one folder per motion, unique slugs); their library.json entries.
+
+    Without ``similarity_fn``, positions are scored by :func:`default_similarity_fn`.
+    """
     if positions_by_recording is not None and similarity_fn is None:
         similarity_fn = default_similarity_fn()
     slugs = _unique_slugs(chosen["motion"].tolist())
-    entries = [
-        _export_row(row, exports, figures, out, slugs[row["motion"]], dataset, lib.lead_in_s,
+    return [
+        _export_row(row, exports, figures, out, slugs[row["motion"]], dataset, lead_in_s,
                     _lookup(positions_by_recording, row["recording_id"]), similarity_fn)
         for _, row in chosen.iterrows()
     ]  # fmt: skip
-    return _write_library(out, scored, entries, unavailable, dataset, synthetic, lib)
 
 
 def _scored(

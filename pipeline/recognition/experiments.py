@@ -108,6 +108,25 @@ def run_one(
     return row
 
 
+def _note_row(
+    row: dict[str, Any],
+    experiment: str,
+    seed: int,
+    say: Callable[[str], None],
+    failed: list[dict[str, Any]],
+) -> None:
+    """Say how one experiment row went; a failed row is copied to ``failed``, its error removed from ``row``."""
+    if "error" in row:
+        failed.append(dict(row))
+        say(f"[experiments {experiment}={row['value']} seed {seed}] not run: {row.pop('error')}")
+    else:
+        say(
+            f"[experiments {experiment}={row['value']} seed {seed}] train "
+            f"{row['train_accuracy']:.3f} val {row['val_accuracy']:.3f} "
+            f"test {row['test_accuracy']:.3f}"
+        )
+
+
 def run_experiments(
     ds: Any,
     settings: Settings,
@@ -153,17 +172,7 @@ def run_experiments(
         for experiment, values in grid.items():
             for value in values:
                 row = run_one(experiment, value, data, split, settings, seed)
-                if "error" in row:
-                    failed.append(dict(row))
-                    say(
-                        f"[experiments {experiment}={row['value']} seed {seed}] not run: {row.pop('error')}"
-                    )
-                else:
-                    say(
-                        f"[experiments {experiment}={row['value']} seed {seed}] train "
-                        f"{row['train_accuracy']:.3f} val {row['val_accuracy']:.3f} "
-                        f"test {row['test_accuracy']:.3f}"
-                    )
+                _note_row(row, experiment, seed, say, failed)
                 rows.append({"dataset": dataset_name, **row})
                 write_csv_atomic(path, rows, EXPERIMENT_COLUMNS)
     if not rows:
