@@ -29,7 +29,6 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import tempfile  # noqa: E402
-import xml.etree.ElementTree as ET  # noqa: E402
 from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -42,9 +41,10 @@ from benchmarks.common import best_of  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf  # noqa: E402
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
-URDF_PATH = Path(__file__).resolve().parents[2] / "shared" / "reference" / "nao_v50.urdf"
+URDF_PATH = REFERENCE_URDF
 TARGET_ABTN_FRAMES_PER_S = 10_000
 SUBSET = 10_000
 
@@ -95,14 +95,8 @@ def pinocchio_model() -> tuple[Any, Any, np.ndarray, np.ndarray]:
     """Pinocchio model of the mesh-stripped URDF with a free-flyer root."""
     import pinocchio as pin
 
-    tree = ET.parse(URDF_PATH)
-    for link in tree.getroot().iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "nao.urdf"
-        tree.write(path)
+        path = write_stripped_urdf(Path(tmp) / "nao.urdf", URDF_PATH)
         model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     idx = np.array([model.joints[model.getJointId(j)].idx_q for j in NAO_JOINTS])
     return pin, model, idx, pin.neutral(model)

@@ -5,7 +5,8 @@ project builds from its own robot tables. This script is the cross-check a user 
 it replays the *exported files* on a different model of the same robot, built from the
 Aldebaran/ros-naoqi V5 URDF (``../shared/reference/nao_v50.urdf``, meshes stripped), with
 other contact and servo parameters (1 ms Euler steps, other friction, stiffness, damping,
-sole size) and its own fall test. Nothing here is imported by the pipeline.
+sole size) and its own fall test. Nothing here is imported by the pipeline, and of the
+pipeline it uses only :mod:`pipeline.urdf` (the URDF with its meshes stripped, as the tests load it).
 
 Usage::
 
@@ -21,14 +22,14 @@ import argparse
 import math
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-URDF = ROOT.parent / "shared" / "reference" / "nao_v50.urdf"
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
+
+URDF = REFERENCE_URDF
 #: Sole box (m), relative to the ankle frame: toe +0.11, heel -0.05, inner 0.038,
 #: outer 0.05 (reference/nao.md), the sole plane 45.11 mm below the ankle (URDF).
 SOLE_HALF = (0.080, 0.044, 0.004)
@@ -68,17 +69,8 @@ def build_model(p: Params):
     """MuJoCo model from the URDF with a free base, sole boxes and position servos."""
     import mujoco
 
-    tree = ET.parse(URDF)
-    root = tree.getroot()
-    for link in root.iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
-    mj = ET.SubElement(root, "mujoco")
-    ET.SubElement(mj, "compiler", discardvisual="true", fusestatic="false", balanceinertia="true")
     with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "nao.urdf"
-        tree.write(path)
+        path = write_stripped_urdf(Path(d) / "nao.urdf", URDF, mujoco=True)
         spec = mujoco.MjSpec.from_file(str(path))
     spec.option.timestep = p.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,13 @@ import numpy as np
 import pandas as pd
 
 from pipeline.errors import InputFileError
-from pipeline.ingest.rawfile import RawText, raw_recording, read_raw_text, time_origin_ms
+from pipeline.ingest.rawfile import (
+    RawText,
+    match_file_name,
+    raw_recording,
+    read_raw_text,
+    time_origin_ms,
+)
 from pipeline.joints import INFERRED, KINECT_V2_JOINTS, NOT_TRACKED, TRACKED
 from pipeline.recording import Recording
 
@@ -79,13 +86,7 @@ def parse_irds_name(path: str | Path) -> dict[str, Any]:
         or correctness label is unknown.
     """
     path = Path(path)
-    match = _NAME.match(path.name)
-    if match is None:
-        raise InputFileError(
-            path,
-            "file name does not match <Subject>_<Date>_<Gesture>_<Rep>_<Correct>_<Position>.txt",
-            "bad_filename",
-        )
+    match = match_file_name(_NAME, path, "<Subject>_<Date>_<Gesture>_<Rep>_<Correct>_<Position>.txt")
     gesture, correct = int(match["gesture"]), int(match["correct"])
     if gesture not in GESTURES or correct not in CORRECTNESS:
         raise InputFileError(
@@ -241,14 +242,10 @@ def _check_joint_names(table: pd.DataFrame, j_cols: np.ndarray, path: Path) -> N
     """Raise ``bad_columns`` unless every frame names the joints in Kinect v2 SDK order."""
     names = np.char.strip(table.iloc[:, j_cols].to_numpy(dtype=str))
     wrong = names != np.asarray(KINECT_V2_JOINTS)[None, :]
-    if wrong.any():
-        row, j = (int(v[0]) for v in np.nonzero(wrong))
-        raise InputFileError(
-            path,
-            f"frame line {row + 1}: joint {j + 1} is {str(names[row, j])!r}, expected "
-            f"{KINECT_V2_JOINTS[j]!r} (Kinect v2 SDK order)",
-            "bad_columns",
-        )
+    _raise_at_first(wrong, path, "bad_columns", lambda row, j: (
+        f"frame line {row + 1}: joint {j + 1} is {str(names[row, j])!r}, expected "
+        f"{KINECT_V2_JOINTS[j]!r} (Kinect v2 SDK order)"
+    ))  # fmt: skip
 
 
 def _tracking_states(table: pd.DataFrame, j_cols: np.ndarray, path: Path) -> np.ndarray:
@@ -263,14 +260,10 @@ def _tracking_states(table: pd.DataFrame, j_cols: np.ndarray, path: Path) -> np.
     vocabulary, inverse = np.unique(words, return_inverse=True)
     codes = np.array([TRACKING_STATES.get(str(w), -1) for w in vocabulary], dtype=np.int64)
     states_i = codes[inverse.reshape(words.shape)]
-    if (states_i < 0).any():
-        row, j = (int(v[0]) for v in np.nonzero(states_i < 0))
-        raise InputFileError(
-            path,
-            f"frame line {row + 1}: tracking state {str(words[row, j])!r} of {KINECT_V2_JOINTS[j]} "
-            "is not Tracked, Inferred or NotTracked",
-            "bad_state",
-        )
+    _raise_at_first(states_i < 0, path, "bad_state", lambda row, j: (
+        f"frame line {row + 1}: tracking state {str(words[row, j])!r} of {KINECT_V2_JOINTS[j]} "
+        "is not Tracked, Inferred or NotTracked"
+    ))  # fmt: skip
     return states_i.astype(np.int8)
 
 
@@ -280,14 +273,22 @@ def _raise_first_non_numeric(body: str, num_cols: list[int], path: Path) -> None
     sub = table.iloc[:, num_cols]
     values = sub.apply(pd.to_numeric, errors="coerce")
     bad = values.isna().to_numpy() & sub.notna().to_numpy()
+    _raise_at_first(bad, path, "non_numeric", lambda row, col: (
+        f"non-numeric value {str(sub.iat[row, col]).strip()!r} on frame line {row + 1}, "
+        f"field {num_cols[col] + 1}"
+    ))  # fmt: skip
+
+
+def _raise_at_first(
+    bad: np.ndarray, path: Path, code: str, message: Callable[[int, int], str]
+) -> None:
+    """Raise ``InputFileError(code)`` at the first True cell of ``bad`` (frame, field), if any.
+
+    ``message(row, col)`` words the error for that cell (row-major: the first frame line first).
+    """
     if bad.any():
         row, col = (int(v[0]) for v in np.nonzero(bad))
-        raise InputFileError(
-            path,
-            f"non-numeric value {str(sub.iat[row, col]).strip()!r} on frame line {row + 1}, "
-            f"field {num_cols[col] + 1}",
-            "non_numeric",
-        )
+        raise InputFileError(path, message(row, col), code)
 
 
 def read_irds_raw(path: str | Path, max_file_mb: float | None = None) -> Recording:

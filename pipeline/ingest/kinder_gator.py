@@ -11,9 +11,14 @@ import re
 from pathlib import Path
 from typing import Any
 
-from pipeline.errors import InputFileError
 from pipeline.ingest.kinect_v1 import v1_coordinate_columns, v2_from_v1
-from pipeline.ingest.rawfile import RawText, raw_recording, read_raw_text, time_origin_ms
+from pipeline.ingest.rawfile import (
+    RawText,
+    match_file_name,
+    raw_recording,
+    read_raw_text,
+    time_origin_ms,
+)
 from pipeline.ingest.tables import (
     PARTIAL_ROWS_KEY,
     check_columns,
@@ -61,13 +66,7 @@ def parse_kinder_gator_name(path: str | Path) -> dict[str, Any]:
         ``bad_filename`` if the name does not follow the pattern.
     """
     path = Path(path)
-    match = _NAME.match(path.name)
-    if match is None:
-        raise InputFileError(
-            path,
-            "file name does not match POSE-p<participant>_<nn>-<Motion-Name>-<unix ms>.csv",
-            "bad_filename",
-        )
+    match = match_file_name(_NAME, path, "POSE-p<participant>_<nn>-<Motion-Name>-<unix ms>.csv")
     file_motion = match["motion"]
     return {
         "recording_id": f"kg_p{match['participant']}_{match['trial']}",

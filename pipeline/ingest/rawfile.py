@@ -8,6 +8,7 @@ the parsers never touch the disk again.
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -134,6 +135,29 @@ def time_origin_ms(stamps_ms: np.ndarray) -> float:
         ``stamps_ms[0]`` if finite, else 0.0 (milliseconds).
     """
     return float(stamps_ms[0]) if np.isfinite(stamps_ms[0]) else 0.0
+
+
+def match_file_name(pattern: re.Pattern[str], path: Path, form: str) -> re.Match[str]:
+    """Match a raw file's name against its dataset's naming pattern.
+
+    Parameters
+    ----------
+    pattern : compiled regular expression
+        Matched against ``path.name``.
+    path : Path
+        The raw file.
+    form : str
+        The naming pattern in words, for the error (e.g. ``<Subject>_<Date>_....txt``).
+
+    Raises
+    ------
+    InputFileError
+        ``bad_filename`` ("file name does not match <form>") when the name does not match.
+    """
+    match = pattern.match(path.name)
+    if match is None:
+        raise InputFileError(path, f"file name does not match {form}", "bad_filename")
+    return match
 
 
 def raw_recording(

@@ -317,12 +317,8 @@ def select_exemplars(
 
     Parameters
     ----------
-    candidates : DataFrame
-        See :func:`score_candidates`.
-    weights : mapping or LibrarySettings
-        See :func:`selection_weights`.
-    stability_scale_m : float
-        See :func:`stability_score`.
+    candidates, weights, stability_scale_m
+        As :func:`score_candidates`.
 
     Returns
     -------

@@ -17,6 +17,7 @@ and an equality constraint that makes the right joint follow.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
@@ -207,37 +208,46 @@ def build_nao_mjcf(
         :data:`SENSOR_LAYOUT`.
     """
     resolved = _model_parameters(params, friction, damping_nms_per_rad)
-    return _mjcf(model or robot_model(), stiffness_nm_per_rad, *resolved, sole_scale)
+    return _mjcf(model or robot_model(), stiffness_nm_per_rad, resolved, sole_scale)
+
+
+@dataclass(frozen=True)
+class _MjcfParameters:
+    """What of the ``[physics]`` section the MJCF depends on, resolved (hashable: a cache key)."""
+
+    timestep_s: float
+    armature_kgm2: float
+    frictionloss_nm: float
+    friction: float
+    damping_nms_per_rad: float
 
 
 def _model_parameters(
     params: PhysicsSettings | None, friction: float | None, damping_nms_per_rad: float | None
-) -> tuple[float, float, float, float, float]:
-    """(time step, armature, friction loss, sole friction, servo damping) of the MJCF."""
+) -> _MjcfParameters:
+    """Resolve the MJCF's parameters: ``params`` (default section) with the variant's overrides."""
     p = params if params is not None else PhysicsSettings()
-    mu = p.friction if friction is None else friction
-    kv = p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
-    return p.timestep_s, p.armature_kgm2, p.frictionloss_nm, mu, kv
+    return _MjcfParameters(
+        timestep_s=p.timestep_s,
+        armature_kgm2=p.armature_kgm2,
+        frictionloss_nm=p.frictionloss_nm,
+        friction=p.friction if friction is None else friction,
+        damping_nms_per_rad=(
+            p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
+        ),
+    )
 
 
-def _mjcf(
-    model: RobotModel,
-    stiffness_nm_per_rad: float,
-    timestep_s: float,
-    armature_kgm2: float,
-    frictionloss_nm: float,
-    mu: float,
-    kv: float,
-    sole_scale: float,
-) -> str:
+def _mjcf(model: RobotModel, stiffness_nm_per_rad: float, p: _MjcfParameters, sole_scale: float) -> str:
     """Return the MJCF document of :func:`build_nao_mjcf` from its resolved parameters."""
+    mu = p.friction
     chains = "".join(_chain_xml(model, rows, sole_scale) for _, rows in chain_geometry(model))
     return (
         '<mujoco model="nao_v5_from_tables">'
         '<compiler angle="radian" autolimits="true" boundmass="1e-6" boundinertia="1e-9"/>'
-        f'<option timestep="{timestep_s:.9g}" integrator="implicitfast" cone="elliptic"/>'
+        f'<option timestep="{p.timestep_s:.9g}" integrator="implicitfast" cone="elliptic"/>'
         "<default>"
-        f'<joint armature="{armature_kgm2:.9g}" frictionloss="{frictionloss_nm:.9g}" damping="0"/>'
+        f'<joint armature="{p.armature_kgm2:.9g}" frictionloss="{p.frictionloss_nm:.9g}" damping="0"/>'
         '<geom contype="0" conaffinity="0"/>'
         f'<default class="sole"><geom contype="1" conaffinity="1" condim="3" friction="{mu:.9g} 0.005 0.0001" rgba="0.2 0.2 0.8 1"/></default>'
         "</default>"
@@ -250,7 +260,7 @@ def _mjcf(
         "</body>"
         "</worldbody>"
         '<equality><joint name="hip_yaw_pitch_motor" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0"/></equality>'
-        f"<actuator>{_actuators_xml(model, stiffness_nm_per_rad, kv)}</actuator>"
+        f"<actuator>{_actuators_xml(model, stiffness_nm_per_rad, p.damping_nms_per_rad)}</actuator>"
         f"<sensor>{_sensors_xml()}</sensor>"
         "</mujoco>"
     )
@@ -270,26 +280,16 @@ def compiled_model(
     armature, friction loss, friction and damping, the robot version and the sole scale.
     """
     resolved = _model_parameters(params, friction, damping_nms_per_rad)
-    return _compiled(stiffness_nm_per_rad, *resolved, version, sole_scale)
+    return _compiled(stiffness_nm_per_rad, resolved, version, sole_scale)
 
 
 @lru_cache(maxsize=16)
 def _compiled(
-    stiffness_nm_per_rad: float,
-    timestep_s: float,
-    armature_kgm2: float,
-    frictionloss_nm: float,
-    mu: float,
-    kv: float,
-    version: str,
-    sole_scale: float,
+    stiffness_nm_per_rad: float, resolved: _MjcfParameters, version: str, sole_scale: float
 ) -> mujoco.MjModel:
     import mujoco
 
-    xml = _mjcf(
-        robot_model(version), stiffness_nm_per_rad, timestep_s, armature_kgm2, frictionloss_nm,
-        mu, kv, sole_scale,
-    )  # fmt: skip
+    xml = _mjcf(robot_model(version), stiffness_nm_per_rad, resolved, sole_scale)
     return mujoco.MjModel.from_xml_string(xml)
 
 

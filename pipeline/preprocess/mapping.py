@@ -19,6 +19,7 @@ Raw angles are clamped to the joint limits only when ``clamp=True``.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TypedDict, Unpack
 
 import numpy as np
 import pandas as pd
@@ -490,17 +491,21 @@ def nao_angle_array(
     return clamp_angles(angles, limits) if clamp else angles
 
 
+class MappingOptions(TypedDict, total=False):
+    """Keyword options of the mapping (:func:`nao_angle_array` holds their defaults)."""
+
+    hip_yaw_pitch: str
+    ankle_mode: str
+    wrist_yaw: bool
+    clamp: bool
+    limits: Mapping[str, tuple[float, float]]
+    ankle_pitch_offset: tuple[float, float] | None
+    foot_calibration_frames: int
+    pelvis_up: str
+
+
 def nao_angles_from_positions(
-    positions: np.ndarray,
-    valid: np.ndarray | None = None,
-    hip_yaw_pitch: str = "zero",
-    ankle_mode: str = "flat",
-    wrist_yaw: bool = False,
-    clamp: bool = True,
-    limits: Mapping[str, tuple[float, float]] = NAO_V5_LIMITS,
-    ankle_pitch_offset: tuple[float, float] | None = None,
-    foot_calibration_frames: int = 10,
-    pelvis_up: str = "auto",
+    positions: np.ndarray, valid: np.ndarray | None = None, **options: Unpack[MappingOptions]
 ) -> pd.DataFrame:
     """NAO joint angles from Kinect joint positions (reference/mapping.md §1–§3).
 
@@ -511,6 +516,8 @@ def nao_angles_from_positions(
         sources after the ingest correspondence, Neck = ShoulderCenter).
     valid : array-like, shape (n_frames, 25), bool, optional
         Joint validity (e.g. ``Resampled.valid``); default: finite positions.
+    **options
+        :class:`MappingOptions`, with the defaults of :func:`nao_angle_array`:
     hip_yaw_pitch : {"zero", "estimate"}
         "zero" (default, safest for balance) or the knee-axis estimate of §2.5.
     ankle_mode : {"flat", "foot"}
@@ -539,11 +546,7 @@ def nao_angles_from_positions(
         Columns ``NAO_JOINTS``, radians, float64. NaN where an angle's input joints
         are invalid (see :func:`input_joints`).
     """
-    arr = nao_angle_array(
-        positions, valid, hip_yaw_pitch, ankle_mode, wrist_yaw, clamp, limits,
-        ankle_pitch_offset, foot_calibration_frames, pelvis_up,
-    )  # fmt: skip
-    return pd.DataFrame(arr, columns=list(NAO_JOINTS))
+    return pd.DataFrame(nao_angle_array(positions, valid, **options), columns=list(NAO_JOINTS))
 
 
 # --------------------------------------------------------------------------- continuity

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
@@ -152,6 +153,30 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
     return meta
 
 
+@dataclass(frozen=True)
+class EncodedFit:
+    """What a recogniser's ``_fit_encoded`` learns from (labels encoded as ``classes_`` indices).
+
+    Attributes
+    ----------
+    X : ndarray, shape (n, frames, features), or list of (frames_i, features) arrays
+        Training sequences as passed to :meth:`MotionClassifier.fit`.
+    y : ndarray of int64, shape (n,)
+        Their labels as indices into ``classes_``.
+    lengths : array-like of int, shape (n,), or None
+        True sequence lengths (None: inferred from the zero padding).
+    X_val, y_val, lengths_val : optional
+        The validation set of the same form (``y_val`` encoded; -1 for unseen labels).
+    """
+
+    X: Any
+    y: np.ndarray
+    lengths: Any = None
+    X_val: Any = None
+    y_val: np.ndarray | None = None
+    lengths_val: Any = None
+
+
 def _estimator_class(name: str) -> type[MotionClassifier]:
     return ESTIMATORS[name].estimator_class()
 
@@ -252,7 +277,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         self.n_train_ = len(y_arr)
         self.n_val_ = 0 if X_val is None else len(X_val)
         try:
-            self._fit_encoded(X, y_enc, lengths, X_val, y_val_enc, lengths_val)
+            self._fit_encoded(EncodedFit(X, y_enc, lengths, X_val, y_val_enc, lengths_val))
         except BaseException:
             del self.classes_  # a failed fit leaves the estimator unfitted
             raise
@@ -390,15 +415,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         return obj
 
     # -- subclass hooks -------------------------------------------------------------------
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
         raise NotImplementedError
 
     def _predict_proba_encoded(self, X: Any, lengths: Any) -> np.ndarray:

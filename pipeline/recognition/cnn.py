@@ -18,7 +18,6 @@ categorical cross-entropy) and ``predict_proba`` applies the softmax.
 
 from __future__ import annotations
 
-import io
 from collections import OrderedDict
 from collections.abc import Callable
 from pathlib import Path
@@ -30,14 +29,16 @@ from torch import nn
 
 from pipeline.config import TrainingSettings
 from pipeline.errors import ConfigError, DataContractError
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor
 from pipeline.recognition.training import (
     EpochCallback,
     EpochProgress,
     Recipe,
+    load_weights,
     predict_logits,
     resolve_device,
+    save_weights,
     seed_everything,
     train_network,
 )
@@ -240,15 +241,8 @@ class CNNClassifier(MotionClassifier):
             )
         return X
 
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
+        X, y, X_val, y_val = data.X, data.y, data.X_val, data.y_val
         if hasattr(self, "n_features_"):
             del self.n_features_
         X = self._check_input(X)
@@ -294,10 +288,7 @@ class CNNClassifier(MotionClassifier):
         return softmax(predict_logits(self.network_, X, dev))
 
     def _write_model(self, path: Path) -> None:
-        buffer = io.BytesIO()
-        state = {k: v.detach().cpu() for k, v in self.network_.state_dict().items()}
-        torch.save(state, buffer)
-        path.write_bytes(buffer.getvalue())
+        save_weights(path, {k: v.detach().cpu() for k, v in self.network_.state_dict().items()})
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
         self.n_features_ = int(state["n_features"])
@@ -307,8 +298,7 @@ class CNNClassifier(MotionClassifier):
         self.epochs_run_ = state.get("epochs_run")
         self.stopped_early_ = state.get("stopped_early")
         self.network_ = self._build(self.n_features_, len(self.classes_))
-        weights = torch.load(path, map_location="cpu", weights_only=True)
-        self.network_.load_state_dict(weights)
+        self.network_.load_state_dict(load_weights(path))
         self.network_.to(resolve_device(self.device)).eval()
 
     def _state(self) -> dict[str, Any]:

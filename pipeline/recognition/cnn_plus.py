@@ -24,7 +24,6 @@ What differs from the Table V network (``cnn``), and why (docs/RECOGNITION.md):
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
@@ -35,13 +34,15 @@ from torch import nn
 
 from pipeline.errors import DataContractError
 from pipeline.recognition.augment import Augmentation, Augmenter, mirror_channels, mirror_twins
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor, pad_offsets
 from pipeline.recognition.training import (
     EpochProgress,
     Recipe,
+    load_weights,
     predict_logits,
     resolve_device,
+    save_weights,
     seed_everything,
     train_network,
 )
@@ -301,7 +302,9 @@ class CNNPlusClassifier(MotionClassifier):
         return batch
 
     # -- estimator hooks -----------------------------------------------------------------
-    def _fit_encoded(self, X, y, lengths, X_val, y_val, lengths_val) -> None:  # noqa: ANN001
+    def _fit_encoded(self, data: EncodedFit) -> None:
+        X, y, lengths = data.X, data.y, data.lengths
+        X_val, y_val, lengths_val = data.X_val, data.y_val, data.lengths_val
         X = check_tensor(np.asarray(X, dtype=np.float32))
         lengths = self._lengths(X, lengths)
         self.n_features_, self.input_length_ = X.shape[2], X.shape[1]
@@ -412,15 +415,13 @@ class CNNPlusClassifier(MotionClassifier):
         state["mean"], state["std"] = torch.from_numpy(self.mean_), torch.from_numpy(self.std_)
         for key, value in (getattr(self, "readout_", None) or {}).items():
             state[f"readout.{key}"] = torch.from_numpy(np.asarray(value))
-        buffer = io.BytesIO()
-        torch.save(state, buffer)
-        path.write_bytes(buffer.getvalue())
+        save_weights(path, state)
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
         self.n_features_ = int(state["n_features"])
         self.input_length_ = int(state["input_length"])
         self.best_epochs_ = state.get("best_epochs", [])
-        weights = torch.load(path, map_location="cpu", weights_only=True)
+        weights = load_weights(path)
         self.mean_, self.std_ = weights.pop("mean").numpy(), weights.pop("std").numpy()
         readout = {
             k.removeprefix("readout."): weights.pop(k).numpy()

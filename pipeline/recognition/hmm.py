@@ -31,7 +31,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from pipeline.errors import ConfigError, DataContractError
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import unpad_sequences
 
 
@@ -194,18 +194,11 @@ class HMMClassifier(MotionClassifier):
         )
 
     # -- estimator hooks ----------------------------------------------------------------
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from hmmlearn.hmm import CategoricalHMM
         from sklearn.cluster import KMeans
 
+        X, y, lengths = data.X, data.y, data.lengths
         sequences = unpad_sequences(X, lengths, self.pad_mode)
         frames = np.concatenate(sequences, axis=0).astype(np.float64)
         if len(frames) < self.n_symbols:

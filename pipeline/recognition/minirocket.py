@@ -20,7 +20,7 @@ from sklearn.linear_model import RidgeClassifierCV
 from sklearn.preprocessing import StandardScaler
 
 from pipeline.errors import DataContractError
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor
 
 #: Names of the MiniRocket multivariate parameter arrays, in aeon's tuple order.
@@ -70,9 +70,10 @@ class MiniRocketClassifier(MotionClassifier):
             )
         return X
 
-    def _fit_encoded(self, X, y, lengths, X_val, y_val, lengths_val) -> None:  # noqa: ANN001
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from aeon.transformations.collection.convolution_based import MiniRocket
 
+        X, y = data.X, data.y
         X = self._check(X)
         self.n_features_, self.input_length_ = X.shape[2], X.shape[1]
         rocket = MiniRocket(self.n_kernels, self.max_dilations_per_kernel, random_state=self.seed)

@@ -25,7 +25,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from pipeline.errors import ConfigError, DataContractError
-from pipeline.recognition.base import MotionClassifier
+from pipeline.recognition.base import EncodedFit, MotionClassifier
 from pipeline.recognition.sequences import check_tensor, unpad_sequences
 
 #: Names of the per-channel statistics of ``features="stats"``, in column order.
@@ -144,20 +144,13 @@ class MLPMotionClassifier(MotionClassifier):
             return X.reshape(len(X), -1).astype(np.float64)
         raise ConfigError(f"mlp.features must be 'stats' or 'flat', got {self.features!r}")
 
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPClassifier
         from sklearn.pipeline import make_pipeline
         from sklearn.preprocessing import StandardScaler
 
+        X, y, lengths = data.X, data.y, data.lengths
         self.input_length_ = None
         F = self.transform(X, lengths)
         if self.features == "flat":

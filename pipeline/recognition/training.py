@@ -16,11 +16,13 @@ loss instead.
 
 from __future__ import annotations
 
+import io
 import math
 import random
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -241,6 +243,18 @@ def evaluate_network(
         n_correct += int((logits.argmax(1) == yb).sum())
     loss = total_loss / n_loss if n_loss else float("nan")
     return loss, n_correct / max(1, len(X))
+
+
+def save_weights(path: Path, state: Mapping[str, torch.Tensor]) -> None:
+    """Write tensors (a network's ``state_dict``, CPU) with ``torch.save``, in one write."""
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    path.write_bytes(buffer.getvalue())
+
+
+def load_weights(path: Path) -> dict[str, torch.Tensor]:
+    """Read tensors written by :func:`save_weights` onto the CPU (tensors only: ``weights_only``)."""
+    return torch.load(path, map_location="cpu", weights_only=True)
 
 
 @torch.inference_mode()

@@ -253,49 +253,54 @@ _EXPERIMENT_COLUMNS = [
 ]
 
 
-def experiments_table(data: ReportData, dataset: str) -> Table:
-    """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
+def _experiment_kinds(data: ReportData, dataset: str) -> tuple[pd.DataFrame, pd.Series, float]:
+    """Mean rows of ``dataset``'s experiments, the kind of each row and the accuracy scale."""
     assert data.experiments is not None
     scale = data.scales.get("experiments", 100.0)
     means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    means = means[~means["experiment"].map(experiment_kind).isin(["optimizer", "hmm_grid"])]
+    return means, means["experiment"].map(experiment_kind), scale
+
+
+def _experiment_table(means: pd.DataFrame, scale: float, key: str, caption: str, error_note: str = "") -> Table:
+    """One row per (experiment, value) of ``means``; a ``note`` column where a value failed."""
     rows, has_error = _experiment_rows(means, scale)
     return Table(
-        key=f"experiments-{slug(dataset)}",
-        caption=f"1D-CNN hyper-parameter experiments on {dataset_label(dataset, data.is_synthetic(dataset))} "
-        "(mean over seeds)",
+        key=key,
+        caption=caption,
         columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
         rows=rows,
-        note="Empty accuracies: the network could not be built with that value."
-        if has_error
-        else "",
+        note=error_note if has_error else "",
     )
+
+
+def experiments_table(data: ReportData, dataset: str) -> Table:
+    """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
+    means, kind, scale = _experiment_kinds(data, dataset)
+    return _experiment_table(
+        means[~kind.isin(["optimizer", "hmm_grid"])], scale, f"experiments-{slug(dataset)}",
+        f"1D-CNN hyper-parameter experiments on {dataset_label(dataset, data.is_synthetic(dataset))} "
+        "(mean over seeds)",
+        "Empty accuracies: the network could not be built with that value.",
+    )  # fmt: skip
 
 
 def hmm_grid_table(data: ReportData, dataset: str) -> Table | None:
     """Tabulate the HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
-    assert data.experiments is not None
-    scale = data.scales.get("experiments", 100.0)
-    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    means = means[means["experiment"].map(experiment_kind) == "hmm_grid"]
+    means, kind, scale = _experiment_kinds(data, dataset)
+    means = means[kind == "hmm_grid"]
     if means.empty:
         return None
-    rows, has_error = _experiment_rows(means, scale)
-    return Table(
-        key=f"hmm-grid-{slug(dataset)}",
-        caption=f"HMM states × symbols grid on {dataset_label(dataset, data.is_synthetic(dataset))} "
+    return _experiment_table(
+        means, scale, f"hmm-grid-{slug(dataset)}",
+        f"HMM states × symbols grid on {dataset_label(dataset, data.is_synthetic(dataset))} "
         "(value: states x symbols; mean over seeds)",
-        columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
-        rows=rows,
-    )
+    )  # fmt: skip
 
 
 def optimiser_table(data: ReportData, dataset: str) -> Table | None:
     """Table VI analogue: test accuracy per optimiser (mean over seeds) beside the paper's."""
-    assert data.experiments is not None
-    scale = data.scales.get("experiments", 100.0)
-    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    opt = means[means["experiment"].map(experiment_kind) == "optimizer"]
+    means, kind, scale = _experiment_kinds(data, dataset)
+    opt = means[kind == "optimizer"]
     if opt.empty:
         return None
     rows: list[list[Cell]] = []

@@ -13,7 +13,7 @@ import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 import pandas as pd
@@ -383,22 +383,25 @@ def _motions(motions: Sequence[str] | None) -> tuple[str, ...]:
     return chosen
 
 
+class CorpusOptions(TypedDict, total=False):
+    """Keyword options of every corpus generator (defaults: :func:`iter_simulations`).
+
+    ``motions`` (subset of ``MOTION_NAMES``; default all ten), ``clean`` (noise-free
+    recordings), ``population``, ``camera``, ``sensor_model`` (model parameters).
+    """
+
+    motions: Sequence[str] | None
+    clean: bool
+    population: PopulationModel | None
+    camera: CameraModel | None
+    sensor_model: SensorModel | None
+
+
 def iter_corpus(
-    subjects: int = 10,
-    repetitions: int = 6,
-    seed: int = 0,
-    *,
-    motions: Sequence[str] | None = None,
-    clean: bool = False,
-    population: PopulationModel | None = None,
-    camera: CameraModel | None = None,
-    sensor_model: SensorModel | None = None,
+    subjects: int = 10, repetitions: int = 6, seed: int = 0, **options: Unpack[CorpusOptions]
 ) -> Iterator[tuple[Subject, CameraPlacement, list[Recording]]]:
     """Yield ``(subject, session, [Recording, ...])`` per subject, motions × repetitions in order."""
-    for subj, session, sims in iter_simulations(
-        subjects, repetitions, seed, motions=motions, clean=clean, population=population,
-        camera=camera, sensor_model=sensor_model,
-    ):  # fmt: skip
+    for subj, session, sims in iter_simulations(subjects, repetitions, seed, **options):
         yield subj, session, [sim.recording for sim in sims]
 
 
@@ -431,15 +434,7 @@ def iter_simulations(
 
 
 def generate_corpus(
-    subjects: int = 10,
-    repetitions: int = 6,
-    seed: int = 0,
-    *,
-    motions: Sequence[str] | None = None,
-    clean: bool = False,
-    population: PopulationModel | None = None,
-    camera: CameraModel | None = None,
-    sensor_model: SensorModel | None = None,
+    subjects: int = 10, repetitions: int = 6, seed: int = 0, **options: Unpack[CorpusOptions]
 ) -> list[Recording]:
     """Return the synthetic corpus in memory: ``subjects × len(motions) × repetitions`` recordings.
 
@@ -448,26 +443,17 @@ def generate_corpus(
     subjects, repetitions : int
         Counts (≥ 1); subjects are ``s01…``, repetitions ``r1…``.
     seed : int
-    motions : sequence of str, optional
-        Subset of ``MOTION_NAMES`` (default all ten).
-    clean : bool
-        Noise-free recordings (see :func:`simulate_recording`).
-    population, camera, sensor_model : optional
-        Model parameters.
+    **options
+        :class:`CorpusOptions`: ``motions`` (subset of ``MOTION_NAMES``, default all ten),
+        ``clean`` (noise-free recordings, see :func:`simulate_recording`),
+        ``population``, ``camera``, ``sensor_model`` (model parameters).
 
     Returns
     -------
     list of Recording
         Ordered by subject, motion, repetition.
     """
-    return [
-        rec
-        for _, _, recs in iter_corpus(
-            subjects, repetitions, seed, motions=motions, clean=clean, population=population,
-            camera=camera, sensor_model=sensor_model,
-        )
-        for rec in recs
-    ]  # fmt: skip
+    return [rec for _, _, recs in iter_corpus(subjects, repetitions, seed, **options) for rec in recs]
 
 
 def generator_parameters(
@@ -526,12 +512,8 @@ def write_corpus(
     repetitions: int = 6,
     seed: int = 0,
     *,
-    motions: Sequence[str] | None = None,
-    clean: bool = False,
-    population: PopulationModel | None = None,
-    camera: CameraModel | None = None,
-    sensor_model: SensorModel | None = None,
     progress: Callable[[str], None] | None = None,
+    **options: Unpack[CorpusOptions],
 ) -> Path:
     """Generate the corpus and write it as canonical CSVs + ``manifest.csv`` + ``generator.json``.
 
@@ -543,7 +525,7 @@ def write_corpus(
     Parameters
     ----------
     out_dir : str or Path
-    subjects, repetitions, seed, motions, clean, population, camera, sensor_model
+    subjects, repetitions, seed, **options
         As :func:`generate_corpus`.
     progress : callable, optional
         Called with one line of text per subject.
@@ -555,9 +537,10 @@ def write_corpus(
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    population, camera = population or PopulationModel(), camera or CameraModel()
-    sensor_model = sensor_model or SensorModel()
-    chosen = _motions(motions)
+    population = options.get("population") or PopulationModel()
+    camera = options.get("camera") or CameraModel()
+    sensor_model = options.get("sensor_model") or SensorModel()
+    chosen, clean = _motions(options.get("motions")), bool(options.get("clean"))
     rows, subject_info = [], []
     for subj, session, sims in iter_simulations(
         subjects, repetitions, seed, motions=chosen, clean=clean, population=population,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -10,9 +9,9 @@ import pandas as pd
 import pytest
 
 from pipeline.joints import NAO_JOINTS
-from tests.conftest import ROOT
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
-URDF_PATH = ROOT.parent / "shared" / "reference" / "nao_v50.urdf"
+URDF_PATH = REFERENCE_URDF
 
 #: NAOqi's StandInit posture (radians), a local copy so these tests do not depend on the
 #: balance stage's ``pipeline.robot.STAND_INIT``.
@@ -60,14 +59,5 @@ def urdf_mujoco(tmp_path_factory):
 
     if not URDF_PATH.is_file():
         pytest.skip(f"reference URDF not found at {URDF_PATH}")
-    tree = ET.parse(URDF_PATH)
-    root = tree.getroot()
-    for link in root.iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
-    mj = ET.SubElement(root, "mujoco")
-    ET.SubElement(mj, "compiler", discardvisual="true", fusestatic="false", balanceinertia="true")
-    path = Path(tmp_path_factory.mktemp("urdf")) / "nao.urdf"
-    tree.write(path)
+    path = write_stripped_urdf(Path(tmp_path_factory.mktemp("urdf")) / "nao.urdf", URDF_PATH, mujoco=True)
     return mujoco.MjModel.from_xml_path(str(path))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -10,22 +9,11 @@ import pandas as pd
 import pytest
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
-from tests.conftest import ROOT
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
-URDF_PATH = ROOT.parent / "shared" / "reference" / "nao_v50.urdf"
+URDF_PATH = REFERENCE_URDF
 LIMITS_LO = np.array([NAO_V5_LIMITS[n][0] for n in NAO_JOINTS])
 LIMITS_HI = np.array([NAO_V5_LIMITS[n][1] for n in NAO_JOINTS])
-
-
-def stripped_urdf(src: Path, dst: Path) -> Path:
-    """Copy ``src`` without <visual>/<collision> elements (the meshes are not available)."""
-    tree = ET.parse(src)
-    for link in tree.getroot().iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
-    tree.write(dst)
-    return dst
 
 
 class PinocchioNao:
@@ -67,7 +55,7 @@ def pinocchio_nao(tmp_path_factory: pytest.TempPathFactory) -> PinocchioNao:
     pytest.importorskip("pinocchio")
     if not URDF_PATH.is_file():
         pytest.skip(f"reference URDF not found at {URDF_PATH}")
-    return PinocchioNao(stripped_urdf(URDF_PATH, tmp_path_factory.mktemp("urdf") / "nao.urdf"))
+    return PinocchioNao(write_stripped_urdf(tmp_path_factory.mktemp("urdf") / "nao.urdf", URDF_PATH))
 
 
 def random_angles(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
