@@ -118,24 +118,27 @@ def run(recordings: int = 1000) -> dict[str, Any]:
     return result
 
 
+def _speedup(name: str, what: str, part: dict[str, Any], anchor: str, target: str, met: bool) -> Figure:
+    """Dask beside the thread runner on the same work (``part``'s ``dask_s`` / ``thread_s``)."""
+    return Figure(
+        name=name, what=what, value=part["dask_s"], unit="s", anchor=anchor,
+        anchor_value=part["thread_s"], ratio=part["thread_s"] / part["dask_s"],
+        ratio_meaning="thread time / Dask time (> 1: Dask faster)", target=target, met=met,
+    )  # fmt: skip
+
+
 def figures(result: dict[str, Any]) -> list[Figure]:
-    out = []
     p = result["preprocess"]
-    out.append(Figure(
-        name="dask_preprocess_speedup",
-        what=f"preprocess flow, {p['recordings']:,} recordings, 2-worker LocalCluster (start-up included)",
-        value=p["dask_s"], unit="s", anchor="default thread runner (2 threads), same run", anchor_value=p["thread_s"],
-        ratio=p["thread_s"] / p["dask_s"], ratio_meaning="thread time / Dask time (> 1: Dask faster)",
-        target="identical outputs", met=p["identical"],
-    ))  # fmt: skip
+    out = [_speedup(
+        "dask_preprocess_speedup",
+        f"preprocess flow, {p['recordings']:,} recordings, 2-worker LocalCluster (start-up included)",
+        p, "default thread runner (2 threads), same run", "identical outputs", p["identical"],
+    )]  # fmt: skip
     g = result.get("grid", {})
     if "dask_s" in g:
-        out.append(Figure(
-            name="dask_grid_speedup",
-            what=f"evaluation grid, {g['jobs']} fits as Prefect tasks, 2-worker LocalCluster",
-            value=g["dask_s"], unit="s", anchor="default thread runner, same run", anchor_value=g["thread_s"],
-            ratio=g["thread_s"] / g["dask_s"], ratio_meaning="thread time / Dask time (> 1: Dask faster)",
-            target="identical metric rows", met=g["identical"],
+        out.append(_speedup(
+            "dask_grid_speedup", f"evaluation grid, {g['jobs']} fits as Prefect tasks, 2-worker LocalCluster",
+            g, "default thread runner, same run", "identical metric rows", g["identical"],
         ))  # fmt: skip
     return out
 

@@ -19,7 +19,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
-import json  # noqa: E402
 import platform  # noqa: E402
 from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -29,8 +28,7 @@ import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
-from benchmarks.common import best_of  # noqa: E402
-from pipeline.atomic import write_json_atomic  # noqa: E402
+from benchmarks.common import best_of, save_result  # noqa: E402
 from pipeline.config import PreprocessSettings  # noqa: E402
 from pipeline.joints import JOINT_INDEX  # noqa: E402
 from pipeline.preprocess.holds import fill_from_nearest  # noqa: E402
@@ -39,7 +37,6 @@ from pipeline.preprocess.mapping import nao_angle_array  # noqa: E402
 from pipeline.preprocess.run import float32_limits, preprocess_recording, smooth_angles  # noqa: E402
 from pipeline.recording import Recording  # noqa: E402
 
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
 DATASETS_DIR = Path(
     os.environ.get(
         "KINECT_NAO_DATASETS", Path(__file__).resolve().parents[2] / "shared" / "datasets"
@@ -241,10 +238,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     args = parser.parse_args(argv)
     result = run(args.synthetic, args.limit, args.repeats)
     with_anchor(result, {k: v for k, v in result["frames_per_s"].items()})
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
-    out = write_json_atomic(RESULTS_DIR / f"preprocess-{stamp}.json", result)
-    print(json.dumps(result, indent=2))
-    print(f"written: {out}")
+    save_result("preprocess", result)
     return result
 
 

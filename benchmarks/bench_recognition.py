@@ -26,13 +26,12 @@ from typing import Any
 import numpy as np
 import torch
 
+from benchmarks.common import result_path
 from pipeline.atomic import write_json_atomic
 from pipeline.recognition.cnn import CNNClassifier, MotionCNN, count_parameters
 from pipeline.recognition.hmm import HMMClassifier
 from pipeline.recognition.mlp import MLPMotionClassifier
 from pipeline.recognition.training import make_optimizer, resolve_device
-
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
 
 def _sync(device: torch.device) -> None:
@@ -144,15 +143,25 @@ def bench_inference(device: torch.device, repeats: int) -> dict[str, Any]:
     }
 
 
-def bench_baselines(n_classes: int = 10, per_class: int = 30) -> dict[str, Any]:
-    """HMM and MLP fit time and prediction throughput on random-walk sequences."""
-    rng = np.random.default_rng(0)
+def random_walks(n_classes: int, per_class: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Zero-padded random-walk sequences: X (n, 120, 14) float32, labels y (n,), lengths (n,).
+
+    ``per_class`` sequences of each of ``n_classes`` classes (labels in order), 40–120
+    frames each.
+    """
+    rng = np.random.default_rng(seed)
     n = n_classes * per_class
     lengths = rng.integers(40, 121, n)
     X = np.zeros((n, 120, 14), dtype=np.float32)
     for i, length in enumerate(lengths):
         X[i, :length] = np.cumsum(0.05 * rng.standard_normal((length, 14)), axis=0)
-    y = np.repeat(np.arange(n_classes), per_class)
+    return X, np.repeat(np.arange(n_classes), per_class), lengths
+
+
+def bench_baselines(n_classes: int = 10, per_class: int = 30) -> dict[str, Any]:
+    """HMM and MLP fit time and prediction throughput on random-walk sequences."""
+    X, y, lengths = random_walks(n_classes, per_class)
+    n = len(y)
     out: dict[str, Any] = {"n_sequences": n, "n_frames": int(lengths.sum())}
     for name, clf in (("hmm", HMMClassifier()), ("mlp", MLPMotionClassifier(max_iter=200))):
         t0 = time.perf_counter()
@@ -197,13 +206,8 @@ def bench_methods(per_class: int = 20, n_classes: int = 10, latency_repeats: int
     from pipeline.recognition.methods import ESTIMATORS
 
     settings = load_settings()
-    rng = np.random.default_rng(0)
-    n = n_classes * per_class
-    lengths = rng.integers(40, 121, n)
-    X = np.zeros((n, 120, 14), dtype=np.float32)
-    for i, length in enumerate(lengths):
-        X[i, :length] = np.cumsum(0.05 * rng.standard_normal((length, 14)), axis=0)
-    y = np.repeat(np.arange(n_classes), per_class)
+    X, y, lengths = random_walks(n_classes, per_class)
+    n = len(y)
     out: dict[str, Any] = {"n_sequences": n}
     for name, spec in ESTIMATORS.items():
         clf = spec.estimator_class()(**spec.params(settings), seed=0)
@@ -338,12 +342,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default=None, help="output JSON (default benchmarks/results/...)")
     args = parser.parse_args(argv)
     result = run(args.device, args.threads, args.quick)
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
-    out = (
-        Path(args.out)
-        if args.out
-        else RESULTS_DIR / f"recognition-{result['machine']['device'].split(':')[0]}-{stamp}.json"
-    )
+    device = result["machine"]["device"].split(":")[0]
+    out = Path(args.out) if args.out else result_path(f"recognition-{device}")
     write_json_atomic(out, result)
     print(json.dumps(result, indent=2))
     print(f"written {out}")

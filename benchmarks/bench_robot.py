@@ -37,13 +37,13 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
-from benchmarks.common import best_of  # noqa: E402
+from benchmarks.common import best_of, result_path  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
-from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS  # noqa: E402
+from pipeline.joints import NAO_JOINTS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
+from pipeline.robot.angles import uniform_random_angles  # noqa: E402
 from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf  # noqa: E402
 
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
 URDF_PATH = REFERENCE_URDF
 TARGET_ABTN_FRAMES_PER_S = 10_000
 SUBSET = 10_000
@@ -51,11 +51,7 @@ SUBSET = 10_000
 
 def random_configurations(n: int, seed: int = 0) -> np.ndarray:
     """Uniform random NAO angles within the V5 limits, shape (n, 24), radians."""
-    lo = np.array([NAO_V5_LIMITS[j][0] for j in NAO_JOINTS])
-    hi = np.array([NAO_V5_LIMITS[j][1] for j in NAO_JOINTS])
-    q = np.random.default_rng(seed).uniform(lo, hi, size=(n, len(NAO_JOINTS)))
-    q[:, NAO_JOINTS.index("RHipYawPitch")] = q[:, NAO_JOINTS.index("LHipYawPitch")]
-    return q
+    return uniform_random_angles(np.random.default_rng(seed), n)
 
 
 def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
@@ -186,8 +182,7 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn
     res["target_abtn_frames_per_s"] = TARGET_ABTN_FRAMES_PER_S
     if abtn:
         with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
-    res["path"] = str(write_json_atomic(RESULTS_DIR / f"robot-{stamp}.json", res))
+    res["path"] = str(write_json_atomic(result_path("robot"), res))
     return res
 
 

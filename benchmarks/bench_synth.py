@@ -17,21 +17,18 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
-import json  # noqa: E402
 import platform  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
-from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
-from pipeline.atomic import write_json_atomic  # noqa: E402
+from benchmarks.common import save_result  # noqa: E402
 from pipeline.synth import GENERATOR_VERSION, MOTION_NAMES, generate_corpus, write_corpus  # noqa: E402
 
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
 TARGET_S = 20.0
 
 
@@ -110,10 +107,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     result = run(args.recordings, args.repeats, not args.no_write)
     rates = {k: v for k, v in result.items() if k.endswith("_per_s") and isinstance(v, int | float)}
     with_anchor(result, rates)
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
-    out = write_json_atomic(RESULTS_DIR / f"synth-{stamp}.json", result)
-    print(json.dumps(result, indent=2))
-    print(f"written: {out}")
+    save_result("synth", result)
     return result
 
 

@@ -9,17 +9,21 @@ is better). ``benchmarks/run_all.py`` collects them into ``results.json`` (with 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import platform
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+#: Each benchmark's own JSON results (``<kind>-<UTC time>.json``; git-ignored).
+RESULTS_DIR = ROOT / "benchmarks" / "results"
 #: Generated corpora are cached here between runs (git-ignored, safe to delete).
-CACHE_DIR = ROOT / "benchmarks" / "results" / "corpora"
+CACHE_DIR = RESULTS_DIR / "corpora"
 DATASETS_DIR = Path(os.environ.get("KINECT_NAO_DATASETS", ROOT.parent / "shared" / "datasets"))
 
 
@@ -76,6 +80,21 @@ def best_of(fn: Callable[[], Any], repeats: int) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def result_path(kind: str) -> Path:
+    """``benchmarks/results/<kind>-<UTC time>.json``: where one run of a benchmark goes."""
+    return RESULTS_DIR / f"{kind}-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S')}.json"
+
+
+def save_result(kind: str, result: dict[str, Any]) -> Path:
+    """Write ``result`` to :func:`result_path` (atomic), print it and where it went."""
+    from pipeline.atomic import write_json_atomic
+
+    out = write_json_atomic(result_path(kind), result)
+    print(json.dumps(result, indent=2))
+    print(f"written: {out}")
+    return out
 
 
 def machine() -> dict[str, Any]:

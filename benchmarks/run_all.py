@@ -30,13 +30,13 @@ from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
-from benchmarks.common import Figure, machine  # noqa: E402
+from benchmarks.common import RESULTS_DIR, Figure, machine  # noqa: E402
 from benchmarks.table import figure_from_dict, render_markdown  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS_JSON = HERE / "results.json"
 RESULTS_MD = HERE / "results.md"
-SCALE_JSON = HERE / "results" / "scale-10000.json"
+SCALE_JSON = RESULTS_DIR / "scale-10000.json"
 
 #: (name, module, kwargs for run()) in ``make bench`` order.
 BENCHMARKS: tuple[tuple[str, str, dict[str, Any]], ...] = (

@@ -95,6 +95,12 @@ def _mix_uniform(p: np.ndarray, floor: float) -> np.ndarray:
     return (1.0 - floor) * p + floor / p.shape[-1]
 
 
+#: The arrays of ``model.npz``, in file order; each is the fitted attribute ``<name>_``.
+_MODEL_ARRAYS: tuple[str, ...] = (
+    "scaler_mean", "scaler_scale", "centres", "startprob", "transmat", "emissionprob",
+)
+
+
 class HMMClassifier(MotionClassifier):
     """One discrete HMM per motion class over k-means symbols of joint-angle frames.
 
@@ -240,24 +246,12 @@ class HMMClassifier(MotionClassifier):
 
     def _write_model(self, path: Path) -> None:
         with open(path, "wb") as fh:
-            np.savez(
-                fh,
-                scaler_mean=self.scaler_mean_,
-                scaler_scale=self.scaler_scale_,
-                centres=self.centres_,
-                startprob=self.startprob_,
-                transmat=self.transmat_,
-                emissionprob=self.emissionprob_,
-            )
+            np.savez(fh, **{name: getattr(self, f"{name}_") for name in _MODEL_ARRAYS})
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
         with np.load(path, allow_pickle=False) as data:
-            self.scaler_mean_ = data["scaler_mean"]
-            self.scaler_scale_ = data["scaler_scale"]
-            self.centres_ = data["centres"]
-            self.startprob_ = data["startprob"]
-            self.transmat_ = data["transmat"]
-            self.emissionprob_ = data["emissionprob"]
+            for name in _MODEL_ARRAYS:
+                setattr(self, f"{name}_", data[name])
         self.converged_ = state.get("converged", [])
 
     def _state(self) -> dict[str, Any]:

@@ -67,6 +67,19 @@ def _figure(fig_dir: Path, name: str, fig: Figure, caption: str) -> FigureRef:
     return FigureRef(src=f"figures/{name}", caption=caption)
 
 
+def _not_run_section(sec: Section, data: ReportData, key: str, what: str) -> Section:
+    """``sec`` with only the "not run" paragraph of its missing input ``key`` and its source note."""
+    sec.blocks += [not_run(data, key, what), source_note(data, key)]
+    return sec
+
+
+def _finished(sec: Section, blocks: list[Block], data: ReportData, *keys: str) -> Section:
+    """``sec`` holding ``blocks`` and then the source note of its inputs ``keys``."""
+    blocks.append(source_note(data, *keys))
+    sec.blocks = blocks
+    return sec
+
+
 def _sorted_datasets(data: ReportData, names: Iterable[str]) -> list[str]:
     return sorted(set(names), key=lambda d: (data.is_synthetic(d), d))
 
@@ -78,8 +91,7 @@ def dataset_section(data: ReportData, fig_dir: Path) -> Section:
     """(1) The ledger: recordings per dataset/status, quarantine reasons, lengths, classes."""
     sec = Section("dataset", "Dataset summary")
     if data.ledger is None:
-        sec.blocks += [not_run(data, "ledger", "Ledger"), source_note(data, "ledger")]
-        return sec
+        return _not_run_section(sec, data, "ledger", "Ledger")
     ledger = data.ledger
     blocks: list[Block] = [
         Paragraph("Every raw file has one ledger row: processed, or quarantined with its reason."),
@@ -102,9 +114,7 @@ def dataset_section(data: ReportData, fig_dir: Path) -> Section:
             fig = figs.length_distribution_figure(processed[processed["dataset"] == d], title)
             blocks.append(_figure(fig_dir, f"lengths-{tb.slug(d)}.png", fig, title))
     blocks.append(ts.class_counts_table(data))
-    blocks.append(source_note(data, "ledger"))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, "ledger")
 
 
 # --- (2) recognition -------------------------------------------------------------------------
@@ -136,9 +146,7 @@ def recognition_section(data: ReportData, fig_dir: Path) -> Section:
             )
         )
     keys = ["summary"] + (["runs"] if data.runs is not None else [])
-    blocks.append(source_note(data, *keys))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, *keys)
 
 
 # --- (3) training curves ---------------------------------------------------------------------
@@ -148,8 +156,7 @@ def training_section(data: ReportData, fig_dir: Path) -> Section:
     """(3) Fig. 8 analogue: 1D-CNN accuracy and loss per epoch, mean over seeds, per split."""
     sec = Section("training", "1D-CNN training curves (Fig. 8 analogue)")
     if data.history is None:
-        sec.blocks += [not_run(data, "history", "Training curves"), source_note(data, "history")]
-        return sec
+        return _not_run_section(sec, data, "history", "Training curves")
     h = data.history
     scale = data.scales.get("history", 100.0)
     group = ["dataset", "method", "split"] if "method" in h else ["dataset", "split"]
@@ -161,9 +168,7 @@ def training_section(data: ReportData, fig_dir: Path) -> Section:
         fig = figs.training_curves_figure(g, scale, title)
         name = "training-" + "-".join(tb.slug(str(k)) for k in key) + ".png"
         blocks.append(_figure(fig_dir, name, fig, title))
-    blocks.append(source_note(data, "history"))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, "history")
 
 
 # --- (4) confusion matrices ------------------------------------------------------------------
@@ -173,11 +178,7 @@ def confusion_section(data: ReportData, fig_dir: Path) -> Section:
     """(4) Row-normalised confusion matrices per dataset, method and split."""
     sec = Section("confusion", "Confusion matrices")
     if not data.confusion:
-        sec.blocks += [
-            not_run(data, "confusion", "Confusion matrices"),
-            source_note(data, "confusion"),
-        ]
-        return sec
+        return _not_run_section(sec, data, "confusion", "Confusion matrices")
     blocks: list[Block] = [
         Paragraph(
             "Rows are the true classes, normalised to sum to 1; matrices of the seeds are summed first."
@@ -197,9 +198,7 @@ def confusion_section(data: ReportData, fig_dir: Path) -> Section:
         name = f"confusion-{tb.slug(cm.dataset)}-{tb.slug(cm.method)}-{tb.slug(cm.split)}.png"
         summed = f"; {cm.n_matrices} matrices of the file summed" if cm.n_matrices > 1 else ""
         blocks.append(_figure(fig_dir, name, fig, f"{title} (rows normalised{summed})"))
-    blocks.append(source_note(data, "confusion"))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, "confusion")
 
 
 # --- (5) experiments -------------------------------------------------------------------------
@@ -209,11 +208,7 @@ def experiments_section(data: ReportData, fig_dir: Path) -> Section:
     """(5) Fig. 10 (kernel, pool, learning rate) and Table VI (optimisers) analogues."""
     sec = Section("experiments", "Hyper-parameter experiments (Fig. 10 and Table VI analogues)")
     if data.experiments is None or data.experiments.empty:
-        sec.blocks += [
-            not_run(data, "experiments", "Experiments"),
-            source_note(data, "experiments"),
-        ]
-        return sec
+        return _not_run_section(sec, data, "experiments", "Experiments")
     exp = data.experiments
     scale = data.scales.get("experiments", 100.0)
     blocks: list[Block] = []
@@ -247,9 +242,7 @@ def experiments_section(data: ReportData, fig_dir: Path) -> Section:
         ht = tr.hmm_grid_table(data, d)
         if ht is not None:
             blocks.append(ht)
-    blocks.append(source_note(data, "experiments"))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, "experiments")
 
 
 # --- (6) balance -----------------------------------------------------------------------------
@@ -259,11 +252,7 @@ def balance_section(data: ReportData, fig_dir: Path) -> Section:
     """(6) ABTN balance table and the robot stage's Fig. 5 / Fig. 6 analogues (copied PNGs)."""
     sec = Section("balance", "ABTN balance (Fig. 5 / Fig. 6 analogues)")
     if data.balance_summary is None and not data.balance_figures:
-        sec.blocks += [
-            not_run(data, "balance_summary", "Balance"),
-            source_note(data, "balance_summary"),
-        ]
-        return sec
+        return _not_run_section(sec, data, "balance_summary", "Balance")
     blocks: list[Block] = []
     if data.balance_summary is not None:
         blocks.append(ts.balance_table(data))
@@ -319,9 +308,7 @@ def library_section(data: ReportData, fig_dir: Path) -> Section:
     """(7) The motion library: chosen exemplar per motion, scores, stability, fidelity, exports."""
     lib = data.library
     if lib is None:
-        sec = Section("library", "Motion library")
-        sec.blocks += [not_run(data, "library", "Motion library"), source_note(data, "library")]
-        return sec
+        return _not_run_section(Section("library", "Motion library"), data, "library", "Motion library")
     d = str(lib.get("dataset", "?"))
     synth = bool(lib.get("synthetic")) or data.is_synthetic(d)
     sec = Section("library", f"Motion library — {tb.dataset_label(d, synth)}")
@@ -355,9 +342,7 @@ def library_section(data: ReportData, fig_dir: Path) -> Section:
             )
         )
         blocks.append(ts.library_files_table(data))
-    blocks.append(source_note(data, "library"))
-    sec.blocks = blocks
-    return sec
+    return _finished(sec, blocks, data, "library")
 
 
 SECTION_BUILDERS = (

@@ -21,6 +21,12 @@ def _dead_pid() -> int:
     return proc.pid
 
 
+def _write_lock(folder, pid, command):
+    """A lock file held by a live process ``pid`` on this host, as another command wrote it."""
+    lock = {"pid": pid, "host": socket.gethostname(), "command": command, "started_utc": "x"}
+    (folder / LOCK_NAME).write_text(json.dumps(lock))
+
+
 def test_lock_records_the_holder_and_is_released(tmp_path):
     with output_lock([tmp_path / "out"], "train") as (lock,):
         holder = read_lock(lock)
@@ -36,13 +42,7 @@ def test_second_command_refuses_with_the_holder_named(tmp_path):
     try:
         folder = tmp_path / "out"
         folder.mkdir()
-        lock = {
-            "pid": holder.pid,
-            "host": socket.gethostname(),
-            "command": "preprocess",
-            "started_utc": "x",
-        }
-        (folder / LOCK_NAME).write_text(json.dumps(lock))
+        _write_lock(folder, holder.pid, "preprocess")
         with pytest.raises(FolderLockedError) as info:
             acquire(folder, "train")
         message = str(info.value)
@@ -115,13 +115,7 @@ def test_cli_refuses_a_second_ingest_on_the_same_output(tmp_path, canonical_raw)
     holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
     try:
         folder.mkdir()
-        lock = {
-            "pid": holder.pid,
-            "host": socket.gethostname(),
-            "command": "train",
-            "started_utc": "x",
-        }
-        (folder / LOCK_NAME).write_text(json.dumps(lock))
+        _write_lock(folder, holder.pid, "train")
         result = subprocess.run(
             [sys.executable, "-m", "flows.cli", "ingest", "--raw", str(canonical_raw), "--out", str(folder)],
             capture_output=True, text=True, timeout=120,

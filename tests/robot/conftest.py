@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.robot.angles import uniform_random_angles
 from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
 URDF_PATH = REFERENCE_URDF
@@ -60,9 +61,7 @@ def pinocchio_nao(tmp_path_factory: pytest.TempPathFactory) -> PinocchioNao:
 
 def random_angles(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
     """Uniform random NAO angles (n, 24) within the V5 limits (scaled about 0), HipYawPitch tied."""
-    q = rng.uniform(LIMITS_LO, LIMITS_HI, size=(n, len(NAO_JOINTS))) * scale
-    q[:, NAO_JOINTS.index("RHipYawPitch")] = q[:, NAO_JOINTS.index("LHipYawPitch")]
-    return q
+    return uniform_random_angles(rng, n, scale)
 
 
 def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
