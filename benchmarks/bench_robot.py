@@ -41,7 +41,7 @@ from benchmarks.common import best_of, result_path  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
 from pipeline.joints import NAO_JOINTS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
-from pipeline.robot.angles import uniform_random_angles  # noqa: E402
+from pipeline.robot.synthetic_angles import flat_mode_motion, uniform_random_angles  # noqa: E402
 from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf  # noqa: E402
 
 URDF_PATH = REFERENCE_URDF
@@ -69,17 +69,7 @@ def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
     parts, rid = [], 0
     while sum(len(p) for p in parts) < n:
         kind = kinds[rid % len(kinds)]
-        s = np.sin(np.pi * np.arange(length) / (length - 1)) ** 2 * rng.uniform(0.6, 1.0)
-        df = pd.DataFrame(0.0, index=range(length), columns=list(NAO_JOINTS))
-        for joint, peak in kind.items():
-            df[joint] = peak * s
-        for side in "LR":
-            df[f"{side}AnklePitch"] = -(df[f"{side}HipPitch"] + df[f"{side}KneePitch"])
-            df[f"{side}AnkleRoll"] = -df[f"{side}HipRoll"]
-        df.insert(0, "time_s", np.arange(length) / 30.0)
-        df.insert(0, "frame", np.arange(length))
-        df.insert(0, "recording_id", f"m{rid:05d}")
-        parts.append(df)
+        parts.append(flat_mode_motion(length, kind, f"m{rid:05d}", amplitude=rng.uniform(0.6, 1.0)))
         rid += 1
     out = pd.concat(parts, ignore_index=True).iloc[:n]
     joints = list(NAO_JOINTS)

@@ -261,40 +261,37 @@ def _experiment_kinds(data: ReportData, dataset: str) -> tuple[pd.DataFrame, pd.
     return means, means["experiment"].map(experiment_kind), scale
 
 
-def _experiment_table(means: pd.DataFrame, scale: float, key: str, caption: str, error_note: str = "") -> Table:
-    """One row per (experiment, value) of ``means``; a ``note`` column where a value failed."""
+def _experiment_table(
+    data: ReportData, dataset: str, means: pd.DataFrame, scale: float, key: str, what: str,
+    detail: str, error_note: str = "",
+) -> Table:
+    """Tabulate ``means`` as "<what> on <dataset> (<detail>)", a ``note`` column where a value failed."""
     rows, has_error = _experiment_rows(means, scale)
     return Table(
-        key=key,
-        caption=caption,
+        key=f"{key}-{slug(dataset)}",
+        caption=f"{what} on {dataset_label(dataset, data.is_synthetic(dataset))} ({detail})",
         columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
         rows=rows,
         note=error_note if has_error else "",
-    )
+    )  # fmt: skip
 
 
 def experiments_table(data: ReportData, dataset: str) -> Table:
     """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
     means, kind, scale = _experiment_kinds(data, dataset)
-    return _experiment_table(
-        means[~kind.isin(["optimizer", "hmm_grid"])], scale, f"experiments-{slug(dataset)}",
-        f"1D-CNN hyper-parameter experiments on {dataset_label(dataset, data.is_synthetic(dataset))} "
-        "(mean over seeds)",
-        "Empty accuracies: the network could not be built with that value.",
-    )  # fmt: skip
+    cnn = means[~kind.isin(["optimizer", "hmm_grid"])]
+    return _experiment_table(data, dataset, cnn, scale, "experiments", "1D-CNN hyper-parameter experiments",
+                             "mean over seeds", "Empty accuracies: the network could not be built with that value.")  # fmt: skip
 
 
 def hmm_grid_table(data: ReportData, dataset: str) -> Table | None:
     """Tabulate the HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
     means, kind, scale = _experiment_kinds(data, dataset)
-    means = means[kind == "hmm_grid"]
-    if means.empty:
+    grid = means[kind == "hmm_grid"]
+    if grid.empty:
         return None
-    return _experiment_table(
-        means, scale, f"hmm-grid-{slug(dataset)}",
-        f"HMM states × symbols grid on {dataset_label(dataset, data.is_synthetic(dataset))} "
-        "(value: states x symbols; mean over seeds)",
-    )  # fmt: skip
+    return _experiment_table(data, dataset, grid, scale, "hmm-grid", "HMM states × symbols grid",
+                             "value: states x symbols; mean over seeds")  # fmt: skip
 
 
 def optimiser_table(data: ReportData, dataset: str) -> Table | None:

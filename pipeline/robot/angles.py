@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.errors import DataContractError
-from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
+from pipeline.joints import NAO_JOINTS
 
 #: Joint name → column of the (n, 24) angle matrix.
 J: dict[str, int] = {name: i for i, name in enumerate(NAO_JOINTS)}
@@ -113,21 +113,6 @@ def tie_hip_yaw_pitch(q: np.ndarray) -> np.ndarray:
     """
     q[:, J["RHipYawPitch"]] = q[:, J["LHipYawPitch"]]
     return q
-
-
-def uniform_random_angles(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
-    """Uniform random NAO angles within the V5 limits (× ``scale`` about 0), HipYawPitch tied.
-
-    Random configurations for the robot tests and benchmarks: one ``rng.uniform`` draw
-    of shape (n, 24) between the ``NAO_V5_LIMITS``.
-
-    Returns
-    -------
-    ndarray, shape (n, 24), radians
-    """
-    lo = np.array([NAO_V5_LIMITS[j][0] for j in NAO_JOINTS])
-    hi = np.array([NAO_V5_LIMITS[j][1] for j in NAO_JOINTS])
-    return tie_hip_yaw_pitch(rng.uniform(lo, hi, size=(n, len(NAO_JOINTS))) * scale)
 
 
 def clamp_to_limits(q: np.ndarray, limits: Mapping[str, tuple[float, float]]) -> np.ndarray:

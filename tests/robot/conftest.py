@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
-from pipeline.robot.angles import uniform_random_angles
+from pipeline.robot.synthetic_angles import flat_mode_motion, uniform_random_angles
 from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
 URDF_PATH = REFERENCE_URDF
@@ -71,19 +71,7 @@ def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
     and AnkleRoll = −HipRoll, clipped to the joint limits, as the mapping produces them.
     Columns: recording_id, frame, time_s (30 Hz), then the 24 NAO joints.
     """
-    t = np.arange(n) / 30.0
-    s = np.sin(np.pi * np.arange(n) / (n - 1)) ** 2
-    df = pd.DataFrame(0.0, index=range(n), columns=list(NAO_JOINTS))
-    for name, peak in peaks.items():
-        df[name] = peak * s
-    for side in "LR":
-        df[f"{side}AnklePitch"] = -(df[f"{side}HipPitch"] + df[f"{side}KneePitch"])
-        df[f"{side}AnkleRoll"] = -df[f"{side}HipRoll"]
-    df[list(NAO_JOINTS)] = np.clip(df[list(NAO_JOINTS)].to_numpy(), LIMITS_LO, LIMITS_HI)
-    df.insert(0, "time_s", t)
-    df.insert(0, "frame", np.arange(n))
-    df.insert(0, "recording_id", recording_id)
-    return df
+    return flat_mode_motion(n, peaks, recording_id, clip=True)
 
 
 def synthetic_frames(motion_name: str, subject: int = 1, repetition: int = 1, seed: int = 0) -> pd.DataFrame:
