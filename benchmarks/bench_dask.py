@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import Figure, synthetic_corpus
+from pipeline import layout
+from pipeline.options import TaskRunner, options_of
 
 _TIMING_KEYS = ("fit_seconds", "latency_ms", "history")
 
@@ -47,10 +49,10 @@ def _preprocess_outputs(summary: dict[str, Any]) -> tuple[Any, Any, Any]:
     from pipeline.preprocess.store import read_angles
     from pipeline.preprocess.tensors import load_tensors
 
-    out = Path(summary["processed_dir"])
-    ledger = read_ledger(out / "recordings.parquet").sort_values("recording_id").reset_index(drop=True)
-    angles = read_angles(out / "angles").sort_values(["recording_id", "frame"]).reset_index(drop=True)
-    return ledger.drop(columns=["source_path"]), angles, load_tensors(out / "tensors.npz").X
+    out = layout.ProcessedLayout(Path(summary["processed_dir"]))
+    ledger = read_ledger(out.ledger).sort_values("recording_id").reset_index(drop=True)
+    angles = read_angles(out.angles).sort_values(["recording_id", "frame"]).reset_index(drop=True)
+    return ledger.drop(columns=["source_path"]), angles, load_tensors(out.tensors).X
 
 
 def preprocess(raw: Path, tmp: Path) -> dict[str, Any]:
@@ -58,7 +60,7 @@ def preprocess(raw: Path, tmp: Path) -> dict[str, Any]:
 
     out: dict[str, Any] = {}
     outputs = {}
-    for runner in ("thread", "dask"):
+    for runner in options_of(TaskRunner):
         t0 = time.perf_counter()
         summary = run_preprocess(_settings(tmp / runner, runner), str(raw), "canonical")
         out[f"{runner}_s"] = time.perf_counter() - t0
@@ -83,12 +85,12 @@ def grid(processed: Path, tmp: Path) -> dict[str, Any]:
     def grid_flow(jobs: list, stage: str) -> list[dict]:
         return run_fit_jobs(jobs, stage=stage)
 
-    ds = load_tensors(processed / "tensors.npz")
+    ds = load_tensors(layout.ProcessedLayout(processed).tensors)
     extra = ["training.epochs=3", "training.patience=0", "training.seeds=[0]",
              'training.splits=["random", "subject"]', "hmm.n_iter=5", "mlp.max_iter=50"]  # fmt: skip
     out: dict[str, Any] = {}
     rows = {}
-    for runner in ("thread", "dask"):
+    for runner in options_of(TaskRunner):
         settings = _settings(tmp / f"grid-{runner}", runner, extra)
         jobs = evaluation_jobs(ds, settings, "synthetic", progress=log_only)
         t0 = time.perf_counter()

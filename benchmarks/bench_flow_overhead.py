@@ -41,6 +41,7 @@ def direct_seconds(raw: Path, out: Path) -> float:
     """The flow's pure work without Prefect (same batches, same thread count), seconds."""
     from flows.common import batched
     from flows.preprocess import preprocess_batch
+    from pipeline import layout
     from pipeline.ingest.ledger import write_ledger
     from pipeline.ingest.sources import discover
     from pipeline.preprocess.batch import write_tensor_file
@@ -49,12 +50,12 @@ def direct_seconds(raw: Path, out: Path) -> float:
     t0 = time.perf_counter()
     items, early = discover("canonical", str(raw), settings.ingest)
     dest = out / "direct"
-    angles = dest / "angles"
+    angles = layout.ProcessedLayout(dest).angles
     batches = list(batched(items, settings.preprocess.batch_size))
     with ThreadPoolExecutor(settings.flows.max_workers) as pool:
         results = list(pool.map(lambda b: preprocess_batch.fn(b, settings, str(angles)), batches))
     rows = list(early) + [r for res in results for r in res["rows"]]
-    write_ledger(rows, dest / "recordings.parquet")
+    write_ledger(rows, layout.ProcessedLayout(dest).ledger)
     write_tensor_file(dest, settings)
     return time.perf_counter() - t0
 

@@ -24,13 +24,14 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import ROOT, Figure, synthetic_corpus
+from pipeline import layout
 
 TARGET = 1.5
 
 
 def _model(tmp: Path) -> Path:
     default = ROOT / "models" / "synthetic" / "cnn"
-    if (default / "model.json").is_file():
+    if (default / layout.MODEL_SIDECAR_FILE).is_file():
         return default
     import numpy as np
 

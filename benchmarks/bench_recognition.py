@@ -28,6 +28,8 @@ import torch
 
 from benchmarks.common import result_path
 from pipeline.atomic import write_json_atomic
+from pipeline.layout import BENCH_RESULTS_DIR
+from pipeline.options import Device, options_of
 from pipeline.recognition.cnn import CNNClassifier, MotionCNN, count_parameters
 from pipeline.recognition.hmm import HMMClassifier
 from pipeline.recognition.mlp import MLPMotionClassifier
@@ -336,10 +338,10 @@ def _method_figures(methods: dict[str, Any]) -> list[Any]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--device", default="cpu", choices=("cpu", "cuda", "auto"))
+    parser.add_argument("--device", default="cpu", choices=options_of(Device))
     parser.add_argument("--threads", type=int, default=None, help="torch CPU threads")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no baselines")
-    parser.add_argument("--out", default=None, help="output JSON (default benchmarks/results/...)")
+    parser.add_argument("--out", default=None, help=f"output JSON (default benchmarks/{BENCH_RESULTS_DIR}/...)")
     args = parser.parse_args(argv)
     result = run(args.device, args.threads, args.quick)
     device = result["machine"]["device"].split(":")[0]

@@ -19,9 +19,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from pipeline.layout import BENCH_RESULTS_DIR, MANIFEST_FILE
+
 ROOT = Path(__file__).resolve().parent.parent
 #: Each benchmark's own JSON results (``<kind>-<UTC time>.json``; git-ignored).
-RESULTS_DIR = ROOT / "benchmarks" / "results"
+RESULTS_DIR = ROOT / "benchmarks" / BENCH_RESULTS_DIR
 #: Generated corpora are cached here between runs (git-ignored, safe to delete).
 CACHE_DIR = RESULTS_DIR / "corpora"
 DATASETS_DIR = Path(os.environ.get("KINECT_NAO_DATASETS", ROOT.parent / "shared" / "datasets"))
@@ -152,6 +154,6 @@ def synthetic_corpus(n_recordings: int, seed: int = 0) -> Path:
 
     subjects, reps = (n_recordings // 10, 1) if n_recordings <= 1000 else (100, n_recordings // 1000)
     out = CACHE_DIR / f"synthetic-{n_recordings}-seed{seed}-{_synth_fingerprint()}"
-    if not (out / "manifest.csv").is_file():
+    if not (out / MANIFEST_FILE).is_file():
         write_corpus(out, subjects=subjects, repetitions=reps, seed=seed)
     return out

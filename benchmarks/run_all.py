@@ -32,11 +32,12 @@ from typing import Any  # noqa: E402
 
 from benchmarks.common import RESULTS_DIR, Figure, machine  # noqa: E402
 from benchmarks.table import figure_from_dict, render_markdown  # noqa: E402
+from pipeline.layout import BENCH_RESULTS_FILE, BENCH_RESULTS_MARKDOWN_FILE, BENCH_SCALE_FILE  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-RESULTS_JSON = HERE / "results.json"
-RESULTS_MD = HERE / "results.md"
-SCALE_JSON = RESULTS_DIR / "scale-10000.json"
+RESULTS_JSON = HERE / BENCH_RESULTS_FILE
+RESULTS_MD = HERE / BENCH_RESULTS_MARKDOWN_FILE
+SCALE_JSON = RESULTS_DIR / BENCH_SCALE_FILE
 
 #: (name, module, kwargs for run()) in ``make bench`` order.
 BENCHMARKS: tuple[tuple[str, str, dict[str, Any]], ...] = (

@@ -24,7 +24,7 @@ from pipeline import layout
 from pipeline.config import Settings
 from pipeline.errors import DataContractError
 from pipeline.ingest.sources import read_items
-from pipeline.layout import ITEMS_FILE
+from pipeline.layout import ITEMS_FILE, PREDICTIONS_FILE
 
 
 def library_dir_for(settings: Settings, dataset: str) -> Path:
@@ -76,7 +76,7 @@ def library_candidates(predictions: pd.DataFrame, ledger: pd.DataFrame) -> pd.Da
     proba = cnn[[f"proba_{c}" for c in classes]].to_numpy(dtype=np.float64)
     column = pd.Index(classes).get_indexer(cnn["true"].astype(str))
     if (column < 0).any():
-        raise DataContractError("predictions.csv has a true class without a proba_<class> column")
+        raise DataContractError(f"{PREDICTIONS_FILE} has a true class without a proba_<class> column")
     true_proba = proba[np.arange(len(cnn)), column]
     subjects = ledger.set_index("recording_id")["subject"].astype(str)
     return pd.DataFrame({

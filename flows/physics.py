@@ -23,14 +23,6 @@ from pipeline import layout
 from pipeline.atomic import write_with_atomic
 from pipeline.config import Settings
 
-RECORDINGS_FILE = "physics_recordings.csv"
-SUMMARY_FILE = "physics_summary.csv"
-
-
-def physics_dir(settings: Settings) -> Path:
-    """``<reports>/physics``: where the physics tables live."""
-    return Path(settings.paths.reports_dir) / "physics"
-
 
 @task(name="physics-motion")
 def physics_motion_task(
@@ -114,9 +106,9 @@ def physics_flow(
         + [c for c in records if c not in RECORDING_COLUMNS]
     ]
     summary = summarise_physics(records)
-    out = physics_dir(settings)
-    _merge_write(out / RECORDINGS_FILE, records, dataset)
-    _merge_write(out / SUMMARY_FILE, summary, dataset)
+    where = layout.reports(settings)
+    _merge_write(where.physics_recordings, records, dataset)
+    _merge_write(where.physics_summary, summary, dataset)
     wall = time.perf_counter() - start
     sim = float(pd.to_numeric(records.get("sim_s"), errors="coerce").sum())
     steps = float(pd.to_numeric(records.get("wall_s"), errors="coerce").sum())
@@ -129,7 +121,7 @@ def physics_flow(
         f"[physics] {dataset}: {sim:.0f} simulated s in {steps:.0f} s of simulation "
         f"({sim / max(steps, 1e-9):.0f}× real time per core), flow {wall:.0f} s"
     )
-    return {"dataset": dataset, "summary": str(out / SUMMARY_FILE), "records": str(out / RECORDINGS_FILE),
+    return {"dataset": dataset, "summary": str(where.physics_summary), "records": str(where.physics_recordings),
             "n_recordings": len(sample), "sim_s": sim, "sim_wall_s": steps, "wall_s": wall}  # fmt: skip
 
 

@@ -87,9 +87,10 @@ def balance_figures(
     raw = raw.sort_values("frame").reset_index(drop=True)
     bal = balanced[balanced["recording_id"] == rid].reset_index(drop=True)
     rep = report[report["recording_id"] == rid].reset_index(drop=True)
+    roll_png, com_png = layout.balance_figure_files(dataset)
     paths = [
-        plot_hip_ankle_roll(raw, bal, rep, out_dir / f"{dataset}_hip_ankle_roll.png"),
-        plot_com_track(raw, bal, rep, out_dir / f"{dataset}_com_track.png"),
+        plot_hip_ankle_roll(raw, bal, rep, out_dir / roll_png),
+        plot_com_track(raw, bal, rep, out_dir / com_png),
     ]
     return [str(p) for p in paths]
 

@@ -21,9 +21,12 @@ from typing import Annotated, Any, ClassVar
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pipeline.errors import ConfigError
+from pipeline.layout import CONFIG_FILE
 from pipeline.options import (
     AnkleMode,
     BalanceMethod,
+    CNNPooling,
+    CNNReadout,
     Device,
     DtwFeatureSet,
     EndPose,
@@ -407,7 +410,7 @@ class CNNPlusSettings(_Section):
     #: Input time pooling factor (2: 30 Hz → 15 Hz).
     downsample: int = Field(2, ge=1)
     #: Global pooling: "avg" (masked average) or "avgmax" (average and max concatenated).
-    pooling: str = Field("avg", pattern="^(avg|avgmax)$")
+    pooling: CNNPooling = "avg"
     #: Resample each sequence's valid frames onto the whole window instead of zero padding.
     time_normalise: bool = False
     #: Networks in the seed ensemble (default run 1; benchmark / paper profiles: 3).
@@ -416,7 +419,7 @@ class CNNPlusSettings(_Section):
     tta_mirror: bool = True
     #: "softmax" (the networks' own layers) or "ridge" (ridge classifier on the ensemble's
     #: pooled features of the training sequences, fitted after training).
-    readout: str = Field("softmax", pattern="^(softmax|ridge)$")
+    readout: CNNReadout = "softmax"
     #: Evaluate on only the first this many of ``training.seeds`` (0 = all of them).
     max_seeds: int = Field(1, ge=0)
     #: Gaussian noise on the standardised inputs (standard deviations).
@@ -838,7 +841,7 @@ def load_settings(
     return settings_from_dict(merged)
 
 
-def write_effective_config(settings: Settings, out_dir: str | Path, name: str = "config.json") -> Path:
+def write_effective_config(settings: Settings, out_dir: str | Path, name: str = CONFIG_FILE) -> Path:
     """Write the effective configuration of a run next to its outputs (atomic JSON)."""
     from pipeline.atomic import write_json_atomic
 

@@ -4,6 +4,8 @@ One place names each artefact, so writers and readers cannot drift apart. Paths 
 functions of the dataset folders the settings give (``paths.processed_dir``,
 ``paths.models_dir``, ``paths.reports_dir``)::
 
+    data/raw/synthetic/                the synthetic corpus: manifest.csv, <id>.csv,
+                                       <id>.contacts.csv, generator.json
     data/processed/<dataset>/          processed(settings, dataset) -> ProcessedLayout
         recordings.parquet             ledger (one row per raw item)
         items.json                     the raw items of the run
@@ -13,11 +15,20 @@ functions of the dataset folders the settings give (``paths.processed_dir``,
         floors.parquet                 floor plane per recording
         tensors.npz (+ .json)          zero-padded recogniser input
         balanced.parquet, balance_frames.parquet, balance_recordings.parquet
-    models/<dataset>/<method>/         model file + model.json sidecar; predictions.csv
+    models/<dataset>/<method>/         model.pt or model.npz + model.json sidecar
+    models/<dataset>/                  predictions.csv, best.json
     models/motion_library/<dataset>/   library.json, candidates.csv, one folder per motion
-    reports/                           index.html, report.md, metrics/, balance/, inputs/
+        <motion>/                      trajectory.parquet, naoqi.json, ros_trajectory.json,
+                                       <motion>.motion (Webots)
+    reports/                           index.html, report.md, figures/, metrics/, balance/,
+                                       physics/, inputs/
     reports/metrics/                   runs.csv, summary.csv, per_class.csv, history.csv,
                                        experiments.csv, confusion.json (by_dataset/<name>/ too)
+    reports/balance/                   balance_summary.csv, <dataset>_hip_ankle_roll.png,
+                                       <dataset>_com_track.png
+    reports/physics/                   physics_recordings.csv, physics_summary.csv
+    <each output folder>/.kinect-nao.lock   held while a command writes there
+    benchmarks/                        results.json, results.md, results/ (make bench)
 
 The schemas are the column tuples of the tables whose writer and reader live in
 different modules (the metric tables: ``pipeline.recognition`` writes them,
@@ -35,6 +46,10 @@ from typing import Protocol
 LEDGER_FILE = "recordings.parquet"
 ITEMS_FILE = "items.json"
 MANIFEST_FILE = "manifest.csv"
+#: The synthetic corpus: every generator parameter, beside its manifest.
+GENERATOR_FILE = "generator.json"
+#: Ground-truth foot contacts of a synthetic recording: ``<id>.contacts.csv`` beside ``<id>.csv``.
+CONTACTS_SUFFIX = ".contacts.csv"
 INGEST_CONFIG_FILE = "ingest_config.json"
 #: The effective settings of a run, next to its outputs (``write_effective_config``).
 CONFIG_FILE = "config.json"
@@ -48,9 +63,19 @@ BALANCE_FRAMES_FILE = "balance_frames.parquet"
 BALANCE_RECORDINGS_FILE = "balance_recordings.parquet"
 PREDICTIONS_FILE = "predictions.csv"
 MODEL_SIDECAR_FILE = "model.json"
+#: Model files of the recognisers: torch weights (CNNs) or plain arrays (the others).
+TORCH_MODEL_FILE = "model.pt"
+ARRAY_MODEL_FILE = "model.npz"
+#: ``models/<dataset>/best.json``: the best evaluated method (``kinect-nao predict``'s default).
+BEST_MODEL_FILE = "best.json"
 MOTION_LIBRARY_DIR = "motion_library"
 LIBRARY_FILE = "library.json"
 CANDIDATES_FILE = "candidates.csv"
+#: The exports of one library entry (folder ``<motion>/``; Webots: ``<motion>.motion``).
+TRAJECTORY_FILE = "trajectory.parquet"
+NAOQI_FILE = "naoqi.json"
+ROS_TRAJECTORY_FILE = "ros_trajectory.json"
+WEBOTS_SUFFIX = ".motion"
 METRICS_DIR = "metrics"
 BY_DATASET_DIR = "by_dataset"
 RUNS_FILE = "runs.csv"
@@ -63,9 +88,22 @@ CONFUSION_FILE = "confusion.json"
 METRIC_TABLE_FILES: tuple[str, ...] = (RUNS_FILE, SUMMARY_FILE, PER_CLASS_FILE, HISTORY_FILE, EXPERIMENTS_FILE)
 BALANCE_REPORT_DIR = "balance"
 BALANCE_SUMMARY_FILE = "balance_summary.csv"
+PHYSICS_REPORT_DIR = "physics"
+PHYSICS_RECORDINGS_FILE = "physics_recordings.csv"
+PHYSICS_SUMMARY_FILE = "physics_summary.csv"
 REPORT_INPUTS_DIR = "inputs"
+REPORT_FIGURES_DIR = "figures"
 REPORT_HTML_FILE = "index.html"
 REPORT_MARKDOWN_FILE = "report.md"
+#: The report's figure of the library's stability table (``reports/figures/``).
+LIBRARY_STABILITY_FIGURE = "library-stability.png"
+#: Held in each output folder while a command writes there (``pipeline.locking``).
+LOCK_FILE = ".kinect-nao.lock"
+#: ``make bench``: the collected figures (``benchmarks/``) and each run's JSON (``benchmarks/results/``).
+BENCH_RESULTS_FILE = "results.json"
+BENCH_RESULTS_MARKDOWN_FILE = "results.md"
+BENCH_RESULTS_DIR = "results"
+BENCH_SCALE_FILE = "scale-10000.json"
 
 
 class _PathSettings(Protocol):
@@ -215,9 +253,29 @@ class ReportsLayout:
         return self.balance_dir / BALANCE_SUMMARY_FILE
 
     @property
+    def physics_dir(self) -> Path:
+        """``physics/``: the physics tables (``flows/physics.py``)."""
+        return self.root / PHYSICS_REPORT_DIR
+
+    @property
+    def physics_recordings(self) -> Path:
+        """``physics/physics_recordings.csv``: one row per recording and version."""
+        return self.physics_dir / PHYSICS_RECORDINGS_FILE
+
+    @property
+    def physics_summary(self) -> Path:
+        """``physics/physics_summary.csv``: per dataset, motion and version."""
+        return self.physics_dir / PHYSICS_SUMMARY_FILE
+
+    @property
     def inputs(self) -> Path:
         """``inputs/``: the combined ledger the report reads."""
         return self.root / REPORT_INPUTS_DIR
+
+    @property
+    def figures(self) -> Path:
+        """``figures/``: the report's PNG figures."""
+        return self.root / REPORT_FIGURES_DIR
 
     @property
     def html(self) -> Path:
@@ -253,6 +311,22 @@ def library_dir(settings: _HasPaths, dataset: str) -> Path:
 def reports(settings: _HasPaths) -> ReportsLayout:
     """``<paths.reports_dir>``."""
     return ReportsLayout(Path(settings.paths.reports_dir))
+
+
+def contacts_sidecar(recording_csv: str | Path) -> Path:
+    """``<id>.contacts.csv`` beside a synthetic recording's ``<id>.csv``."""
+    p = Path(recording_csv)
+    return p.with_name(f"{p.stem}{CONTACTS_SUFFIX}")
+
+
+def webots_motion_file(folder: str) -> str:
+    """``<folder>/<folder>.motion``: a library entry's Webots export, relative to the library."""
+    return f"{folder}/{folder}{WEBOTS_SUFFIX}"
+
+
+def balance_figure_files(dataset: str) -> tuple[str, str]:
+    """Return the balance figures of a dataset in ``reports/balance/``: hip/ankle roll, CoM track."""
+    return f"{dataset}_hip_ankle_roll.png", f"{dataset}_com_track.png"
 
 
 # --------------------------------------------------------------------------- schemas

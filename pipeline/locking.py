@@ -23,8 +23,9 @@ from pathlib import Path
 from typing import Any
 
 from pipeline.errors import PipelineError
+from pipeline.layout import LOCK_FILE
 
-LOCK_NAME = ".kinect-nao.lock"
+LOCK_NAME = LOCK_FILE
 
 
 class FolderLockedError(PipelineError):

@@ -62,6 +62,10 @@ BalanceMethod = Literal["planned", "abtn"]
 EndPose = Literal["return", "hold"]
 #: Prefect task runner of the flows.
 TaskRunner = Literal["thread", "dask"]
+#: Global time pooling of the own model (cnn_plus): masked average, or average and max.
+CNNPooling = Literal["avg", "avgmax"]
+#: The own model's readout: its networks' softmax layers or a ridge classifier on their features.
+CNNReadout = Literal["softmax", "ridge"]
 
 
 def options_of(alias: Any) -> tuple[str, ...]:

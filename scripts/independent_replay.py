@@ -6,7 +6,8 @@ it replays the *exported files* on a different model of the same robot, built fr
 Aldebaran/ros-naoqi V5 URDF (``../shared/reference/nao_v50.urdf``, meshes stripped), with
 other contact and servo parameters (1 ms Euler steps, other friction, stiffness, damping,
 sole size) and its own fall test. Nothing here is imported by the pipeline, and of the
-pipeline it uses only :mod:`pipeline.urdf` (the URDF with its meshes stripped, as the tests load it).
+pipeline it uses only :mod:`pipeline.urdf` (the URDF with its meshes stripped, as the tests load it)
+and the export's file suffix from :mod:`pipeline.layout`.
 
 Usage::
 
@@ -27,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.layout import WEBOTS_SUFFIX
 from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
 URDF = REFERENCE_URDF
@@ -177,9 +179,9 @@ def main(argv: list[str] | None = None) -> int:
     if not URDF.is_file():
         print(f"reference URDF not found at {URDF}", file=sys.stderr)
         return 2
-    files = sorted(f for d in args.library for f in d.rglob("*.motion"))
+    files = sorted(f for d in args.library for f in d.rglob(f"*{WEBOTS_SUFFIX}"))
     if not files:
-        print("no .motion files found", file=sys.stderr)
+        print(f"no {WEBOTS_SUFFIX} files found", file=sys.stderr)
         return 2
     falls = 0
     for f in files:

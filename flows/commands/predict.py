@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def model_folder(models_dir: Path, dataset: str, method: str | None) -> Path:
     """``models/<dataset>/<method>``: the named method, else ``best.json``'s, else ``cnn``."""
-    from pipeline.recognition.evaluation import BEST_MODEL_FILE
+    from pipeline.layout import BEST_MODEL_FILE
 
     root = models_dir / dataset
     if method is None and (root / BEST_MODEL_FILE).is_file():

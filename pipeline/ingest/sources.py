@@ -35,7 +35,7 @@ from pipeline.ingest.ledger import (
 )
 from pipeline.ingest.rawfile import read_raw_text
 from pipeline.ingest.validate import validate_recording
-from pipeline.layout import MANIFEST_FILE
+from pipeline.layout import CONTACTS_SUFFIX, MANIFEST_FILE
 from pipeline.options import SourceFormat, options_of
 from pipeline.recording import Recording, sha256_file
 
@@ -43,7 +43,7 @@ SOURCES: tuple[str, ...] = options_of(SourceFormat)
 MANIFEST_NAME = MANIFEST_FILE
 #: Sidecar files beside canonical CSVs that are not recordings (the synthetic
 #: generator's ground-truth foot contacts, ``<id>.contacts.csv``): never strays.
-SIDECAR_SUFFIXES: tuple[str, ...] = (".contacts.csv",)
+SIDECAR_SUFFIXES: tuple[str, ...] = (CONTACTS_SUFFIX,)
 
 #: Progress callback: (items done, items in all).
 Progress = Callable[[int, int], None]

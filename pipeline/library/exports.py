@@ -42,6 +42,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from pipeline import layout
 from pipeline.atomic import write_json_atomic, write_text_atomic, write_with_atomic
 from pipeline.errors import DataContractError
 from pipeline.joints import NAO_JOINTS
@@ -59,9 +60,9 @@ ANGLE_DECIMALS = 7
 DEFAULT_LEAD_IN_S = 0.0
 
 FILE_NAMES = {
-    "parquet": "trajectory.parquet",
-    "naoqi": "naoqi.json",
-    "ros": "ros_trajectory.json",
+    "parquet": layout.TRAJECTORY_FILE,
+    "naoqi": layout.NAOQI_FILE,
+    "ros": layout.ROS_TRAJECTORY_FILE,
 }
 
 
@@ -351,7 +352,7 @@ def export_entry(
     files = {
         "parquet": f"{folder}/{FILE_NAMES['parquet']}",
         "naoqi": f"{folder}/{FILE_NAMES['naoqi']}",
-        "webots": f"{folder}/{folder}.motion",
+        "webots": layout.webots_motion_file(folder),
         "ros": f"{folder}/{FILE_NAMES['ros']}",
     }
     write_trajectory_parquet(root / files["parquet"], traj, metadata)

@@ -19,6 +19,7 @@ import pyarrow.parquet as pq
 
 from pipeline.errors import DataContractError
 from pipeline.joints import NAO_JOINTS
+from pipeline.layout import LIBRARY_FILE
 from pipeline.library.exports import WEBOTS_MAX_LINE_CHARS
 
 _WEBOTS_TIME = re.compile(r"^[0-9:]+$")
@@ -258,7 +259,7 @@ def read_library(path: str | Path, check_files: bool = True) -> dict[str, Any]:
     """
     d = _load_json(path)
     if not isinstance(d, dict) or any(k not in d for k in LIBRARY_KEYS):
-        raise _fail(path, f"library.json needs keys {list(LIBRARY_KEYS)}")
+        raise _fail(path, f"{LIBRARY_FILE} needs keys {list(LIBRARY_KEYS)}")
     if not isinstance(d["synthetic"], bool):
         raise _fail(path, "synthetic must be true or false")
     if not {"weights", "rule"} <= set(d["selection"]):

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.joints import JOINT_INDEX
+from pipeline.options import PelvisUp, options_of
 
 #: Shortest usable vector, metres (mapping.md §6: below this a frame is invalid).
 MIN_NORM = 1e-9
@@ -32,7 +33,7 @@ MIN_NORM = 1e-9
 TORSO_FRAME_JOINTS = ("SpineMid", "SpineShoulder", "ShoulderRight", "ShoulderLeft")
 PELVIS_FRAME_JOINTS = ("SpineBase", "SpineMid", "HipRight", "HipLeft")
 #: Joints the pelvis up axis may point to (from SpineBase).
-PELVIS_UP_JOINTS = ("SpineMid", "SpineShoulder")
+PELVIS_UP_JOINTS = options_of(PelvisUp)
 
 
 def detect_pelvis_up(positions: np.ndarray, valid: np.ndarray | None = None) -> str:

@@ -26,6 +26,7 @@ import numpy as np
 
 from pipeline.errors import InputFileError
 from pipeline.joints import INFERRED, KINECT_V2_JOINTS, TRACKED
+from pipeline.options import InferredRule, options_of
 from pipeline.preprocess.cubic import cubic_spline
 from pipeline.recording import Recording
 
@@ -65,7 +66,7 @@ def knot_mask(rec: Recording, inferred: str = "use") -> np.ndarray:
     Tracked samples (state 2), plus inferred ones (state 1) when ``inferred="use"``;
     non-finite coordinates are never knots.
     """
-    if inferred not in ("use", "drop"):
+    if inferred not in options_of(InferredRule):
         raise ValueError(f"inferred must be 'use' or 'drop', got {inferred!r}")
     ok = rec.states == TRACKED
     if inferred == "use":

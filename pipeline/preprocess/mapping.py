@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
-from pipeline.options import HipYawPitchMode, options_of
+from pipeline.options import AnkleMode, HipYawPitchMode, options_of
 from pipeline.preprocess.frames import LinkVector, link_vectors, pelvis_frame_joints
 from pipeline.preprocess.frames import is_mirrored as is_mirrored  # re-export (mapping.md §1.5)
 from pipeline.preprocess.holds import hold_previous
@@ -54,7 +54,7 @@ CIRCULAR_JOINTS: tuple[str, ...] = (
 )  # fmt: skip
 
 HIP_YAW_PITCH_MODES = options_of(HipYawPitchMode)
-ANKLE_MODES = ("flat", "foot")
+ANKLE_MODES = options_of(AnkleMode)
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ interchangeable in evaluation::
 
 ``y`` may hold any labels (class names or integers); ``classes_`` is their sorted
 set, and ``predict`` returns labels of the same kind. A saved model is two files in
-one folder: the model (``model.pt`` or ``model.joblib``) and ``model.json``, the
+one folder: the model (``model.pt`` or ``model.npz``) and ``model.json``, the
 sidecar, written last, which records the classes, the feature (joint) order, the
 configuration, the training data hash, metrics, library versions, the seed and the
 SHA-256 of the model file (so a model/sidecar pair from two different runs is

@@ -27,6 +27,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from pipeline import layout
 from pipeline.config import TrainingSettings
 from pipeline.errors import ConfigError, DataContractError
 from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
@@ -189,7 +190,7 @@ class CNNClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "cnn"
-    model_file: ClassVar[str] = "model.pt"
+    model_file: ClassVar[str] = layout.TORCH_MODEL_FILE
     _runtime_params: ClassVar[tuple[str, ...]] = ("progress", "log_every", "epoch_callback")
 
     def __init__(

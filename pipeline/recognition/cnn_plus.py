@@ -32,7 +32,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from pipeline import layout
 from pipeline.errors import DataContractError
+from pipeline.options import CNNPooling, options_of
 from pipeline.recognition.augment import Augmentation, Augmenter, mirror_channels, mirror_twins
 from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor, pad_offsets
@@ -103,7 +105,7 @@ class MultiScaleCNN(nn.Module):
         pooling: str = "avg",
     ) -> None:
         super().__init__()
-        if pooling not in ("avg", "avgmax"):
+        if pooling not in options_of(CNNPooling):
             raise ValueError(f"pooling must be 'avg' or 'avgmax', not {pooling!r}")
         self.pooling = pooling
         self.down = nn.AvgPool1d(downsample, ceil_mode=True) if downsample > 1 else nn.Identity()
@@ -197,7 +199,7 @@ class CNNPlusClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "cnn_plus"
-    model_file: ClassVar[str] = "model.pt"
+    model_file: ClassVar[str] = layout.TORCH_MODEL_FILE
     _runtime_params: ClassVar[tuple[str, ...]] = ("progress",)
 
     def __init__(

@@ -184,7 +184,7 @@ def train_final_models(
 
 
 #: ``models/<dataset>/best.json``: the method ``kinect-nao predict`` uses by default.
-BEST_MODEL_FILE = "best.json"
+BEST_MODEL_FILE = layout.BEST_MODEL_FILE
 
 
 def best_method(summary: Sequence[Mapping[str, Any]], methods: Sequence[str], feature_set: str) -> str | None:

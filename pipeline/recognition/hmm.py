@@ -30,6 +30,7 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.special import logsumexp
 
+from pipeline import layout
 from pipeline.errors import ConfigError, DataContractError
 from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import unpad_sequences
@@ -135,7 +136,7 @@ class HMMClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "hmm"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(
         self,

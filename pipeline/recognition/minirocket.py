@@ -19,6 +19,7 @@ import numpy as np
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.preprocessing import StandardScaler
 
+from pipeline import layout
 from pipeline.errors import DataContractError
 from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor
@@ -53,7 +54,7 @@ class MiniRocketClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "minirocket"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(self, n_kernels: int = 10_000, max_dilations_per_kernel: int = 32, seed: int = 0) -> None:
         self.n_kernels = n_kernels

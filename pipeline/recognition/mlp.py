@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from pipeline import layout
 from pipeline.errors import ConfigError, DataContractError
 from pipeline.recognition.base import EncodedFit, MotionClassifier
 from pipeline.recognition.sequences import check_tensor, unpad_sequences
@@ -96,7 +97,7 @@ class MLPMotionClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "mlp"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(
         self,

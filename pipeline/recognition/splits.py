@@ -26,9 +26,10 @@ import numpy as np
 from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
 
 from pipeline.errors import DataContractError
+from pipeline.options import SplitKind, options_of
 
 #: Evaluation protocols (``training.splits``): see :func:`pipeline.recognition.protocols.protocol_splits`.
-SPLIT_KINDS = ("random", "subject", "kfold", "loso", "fixed", "odd_even", "adults_to_children")
+SPLIT_KINDS = options_of(SplitKind)
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ import tempfile
 from pathlib import Path
 
 from pipeline.errors import PipelineError
+from pipeline.layout import REPORT_HTML_FILE
 
 #: Executable names tried, in order, when no browser is given.
 BROWSER_NAMES: tuple[str, ...] = ("chromium", "chromium-browser", "google-chrome")
@@ -169,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m pipeline.report.check",
         description="Open the report in headless Chromium and check that every image loads.",
     )
-    parser.add_argument("index_html", help="path of reports/index.html")
+    parser.add_argument("index_html", help=f"path of reports/{REPORT_HTML_FILE}")
     parser.add_argument(
         "--chromium", default=None, help="browser executable (default: found on PATH)"
     )

@@ -151,7 +151,7 @@ def load_summary(path: Path) -> pd.DataFrame:
     """Read ``summary.csv`` (required). Raises DataContractError when absent, empty or malformed."""
     if not path.is_file():
         raise DataContractError(
-            f"{path}: no recognition metrics (summary.csv not found); run training first"
+            f"{path}: no recognition metrics ({layout.SUMMARY_FILE} not found); run training first"
         )
     df = _read_csv(
         path, SUMMARY_COLUMNS, dtype={"dataset": str, "method": str, "split": str, "metric": str}

@@ -13,19 +13,21 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from pipeline import layout
 from pipeline.report import figures as figs
 from pipeline.report import tables as tb
 from pipeline.report.document import Block, FigureRef, Heading, Paragraph
 from pipeline.report.load import ReportData, sha256_of
 
-SUMMARY_FILE = Path("physics") / "physics_summary.csv"
+#: The physics summary, relative to the reports folder.
+SUMMARY_FILE = Path(layout.PHYSICS_REPORT_DIR) / layout.PHYSICS_SUMMARY_FILE
 VERSION_LABELS = {"raw": "raw mapped", "abtn": "paper ABTN", "planned": "planned balance"}
 VERSION_COLOURS = {"raw": "#C44E52", "abtn": "#DD8452", "planned": "#55A868"}
 
 
 def physics_summary_path(data: ReportData) -> Path:
     """Where the physics summary of this report lives."""
-    return data.reports_dir / SUMMARY_FILE
+    return layout.ReportsLayout(data.reports_dir).physics_summary
 
 
 def read_physics_summary(path: Path) -> pd.DataFrame | None:
@@ -165,7 +167,7 @@ def physics_blocks(data: ReportData, fig_dir: Path) -> list[Block]:
         title = f"Recordings that fell (any run) per motion — {label}"
         name = f"physics-{tb.slug(d)}.png"
         figs.save_figure(physics_figure(summary, d, title), fig_dir / name)
-        blocks.append(FigureRef(src=f"figures/{name}", caption=title))
+        blocks.append(FigureRef(src=f"{layout.REPORT_FIGURES_DIR}/{name}", caption=title))
     rel = f"reports/{SUMMARY_FILE.as_posix()}"
     blocks.append(Paragraph(f"Source: `{rel}` (sha256 {sha256_of(path)[:12]}).", kind="source"))
     return blocks

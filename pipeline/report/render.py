@@ -178,7 +178,7 @@ def build_report(
 def write_report(data: ReportData, *, title: str | None = None) -> dict[str, object]:
     """Build the sections from loaded ``data`` and write the report (see :func:`build_report`)."""
     reports_dir = data.reports_dir
-    fig_dir = reports_dir / "figures"
+    fig_dir = layout.ReportsLayout(reports_dir).figures
     sections = build_sections(data, fig_dir)
     banner = synthetic_banner(data)
     title = title or default_title(data)

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pipeline import layout
 from pipeline.atomic import write_bytes_atomic
 from pipeline.report import figures as figs
 from pipeline.report import tables as tb
@@ -64,7 +65,7 @@ def _label(data: ReportData, dataset: str) -> str:
 
 def _figure(fig_dir: Path, name: str, fig: Figure, caption: str) -> FigureRef:
     figs.save_figure(fig, fig_dir / name)
-    return FigureRef(src=f"figures/{name}", caption=caption)
+    return FigureRef(src=f"{layout.REPORT_FIGURES_DIR}/{name}", caption=caption)
 
 
 def _not_run_section(sec: Section, data: ReportData, key: str, what: str) -> Section:
@@ -274,7 +275,7 @@ def balance_section(data: ReportData, fig_dir: Path) -> Section:
         caption = f"{p.name} (written by the robot stage)" + (
             f" — {SYNTHETIC_LABEL}" if synth else ""
         )
-        blocks.append(FigureRef(src=f"figures/{name}", caption=caption))
+        blocks.append(FigureRef(src=f"{layout.REPORT_FIGURES_DIR}/{name}", caption=caption))
     if data.balance_rejected:
         blocks.append(
             Paragraph(
@@ -336,7 +337,7 @@ def library_section(data: ReportData, fig_dir: Path) -> Section:
         blocks.append(
             _figure(
                 fig_dir,
-                "library-stability.png",
+                layout.LIBRARY_STABILITY_FIGURE,
                 figs.library_stability_figure(lib["entries"], title),
                 title,
             )

@@ -29,7 +29,7 @@ import numpy as np
 
 from pipeline.errors import ConfigError
 from pipeline.joints import NAO_V5_LIMITS
-from pipeline.options import RobotVersion  # noqa: F401  (re-exported; defined once there)
+from pipeline.options import RobotVersion, options_of  # RobotVersion: re-exported
 
 
 @dataclass(frozen=True)
@@ -254,7 +254,7 @@ def robot_model(version: str = "V5") -> RobotModel:
     ConfigError
         Unknown version.
     """
-    if version not in ("V5", "V4"):
+    if version not in options_of(RobotVersion):
         raise ConfigError(f"robot version must be 'V5' or 'V4', got {version!r}")
     return RobotModel(
         version=version,

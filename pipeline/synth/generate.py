@@ -23,7 +23,7 @@ from pipeline.config import SynthSettings
 from pipeline.errors import ConfigError
 from pipeline.ingest.canonical import manifest_row, write_canonical_csv, write_manifest
 from pipeline.joints import TRACKED
-from pipeline.layout import MANIFEST_FILE
+from pipeline.layout import GENERATOR_FILE, MANIFEST_FILE, contacts_sidecar
 from pipeline.recording import Recording
 from pipeline.synth import anthropometry, body_model, keyframes, sensor
 from pipeline.synth import motions as motions_module
@@ -347,9 +347,8 @@ def contacts_table(sim: Simulation) -> pd.DataFrame:
 
 
 def contacts_path(recording_path: str | Path) -> Path:
-    """``<id>.contacts.csv`` beside ``<id>.csv``."""
-    p = Path(recording_path)
-    return p.with_name(f"{p.stem}.contacts.csv")
+    """``<id>.contacts.csv`` beside ``<id>.csv`` (:func:`pipeline.layout.contacts_sidecar`)."""
+    return contacts_sidecar(recording_path)
 
 
 def write_contacts_csv(sim: Simulation, recording_path: str | Path) -> Path:
@@ -559,7 +558,7 @@ def write_corpus(
     )
     params["n_recordings"] = len(rows)
     params["subjects_sampled"] = subject_info
-    write_json_atomic(out / "generator.json", params)
+    write_json_atomic(out / GENERATOR_FILE, params)
     _remove_stale_files(out, {r["path"] for r in rows})
     return manifest
 
