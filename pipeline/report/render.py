@@ -2,8 +2,10 @@
 
 :func:`build_report` is the stage's entry point: read the inputs, build the sections
 (writing ``figures/*.png``), render both documents from the same sections and write
-them atomically. The HTML comes from the Jinja2 templates in ``templates/`` (page, table,
-CSS, script); every value is escaped as ``html.escape`` does. It is self-contained except for the PNGs, which it references
+them atomically. Both documents come from the Jinja2 templates in ``templates/``: the
+Markdown from ``report.md.j2`` and ``table.md.j2`` (table cells escaped for Markdown), the
+HTML from ``report.html.j2`` and ``table.html.j2`` with the inlined CSS and script (every
+value escaped as ``html.escape`` does). The HTML is self-contained except for the PNGs, which it references
 by relative ``figures/...`` paths; a small inline script records how many images
 loaded (``data-images-total`` / ``data-images-loaded`` on ``<body>``) for
 :mod:`pipeline.report.check`.
@@ -44,6 +46,17 @@ def _html_inline(text: str) -> Markup:
     return Markup(re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(text)))
 
 
+#: Jinja2 tests of both documents' templates: the block kinds and the kinds of table cell.
+_BLOCK_TESTS = {
+    "heading": lambda b: isinstance(b, Heading),
+    "paragraph": lambda b: isinstance(b, Paragraph),
+    "figure": lambda b: isinstance(b, FigureRef),
+    "table": lambda b: isinstance(b, Table),
+    "link": lambda c: isinstance(c, Link),
+    "numeric": is_numeric_cell,
+}
+
+
 @lru_cache(maxsize=1)
 def _environment() -> Environment:
     """Return the report's Jinja2 environment (templates in ``pipeline/report/templates``)."""
@@ -57,21 +70,32 @@ def _environment() -> Environment:
         undefined=StrictUndefined,
     )
     env.filters["inline"] = _html_inline
-    env.tests.update(
-        heading=lambda b: isinstance(b, Heading),
-        paragraph=lambda b: isinstance(b, Paragraph),
-        figure=lambda b: isinstance(b, FigureRef),
-        table=lambda b: isinstance(b, Table),
-        link=lambda c: isinstance(c, Link),
-        numeric=is_numeric_cell,
+    env.tests.update(_BLOCK_TESTS)
+    return env
+
+
+@lru_cache(maxsize=1)
+def _markdown_environment() -> Environment:
+    """Return the Jinja2 environment of the Markdown report (no HTML escaping; ``md`` filters)."""
+    from pipeline.report.tables import _md_cell, _md_escape
+
+    env = Environment(
+        loader=FileSystemLoader(str(_TEMPLATES)),
+        autoescape=False,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=StrictUndefined,
     )
+    env.filters.update(md=_md_escape, md_cell=_md_cell)
+    env.tests.update(_BLOCK_TESTS)
     return env
 
 
 def render_markdown(
     title: str, sections: list[Section], banner: Paragraph | None, generated_utc: str
 ) -> str:
-    """Return the report as Markdown (GitHub flavour).
+    """Return the report as Markdown (GitHub flavour), from ``templates/report.md.j2``.
 
     Parameters
     ----------
@@ -84,21 +108,10 @@ def render_markdown(
     generated_utc : str
         Generation time shown under the title.
     """
-    out = [f"# {title}", "", f"Generated {generated_utc}.", ""]
-    if banner is not None:
-        out += [f"> **{banner.text}**", ""]
-    for i, sec in enumerate(sections, start=1):
-        out += [f"## {i}. {sec.title}", ""]
-        for b in sec.blocks:
-            if isinstance(b, Heading):
-                out += [f"### {b.text}", ""]
-            elif isinstance(b, Paragraph):
-                out += [f"*{b.text}*" if b.kind in ("source", "not-run") else b.text, ""]
-            elif isinstance(b, FigureRef):
-                out += [f"![{b.caption}]({b.src})", "", f"*Figure: {b.caption}*", ""]
-            elif isinstance(b, Table):
-                out += [b.to_markdown()]
-    return "\n".join(out).rstrip() + "\n"
+    text = _markdown_environment().get_template("report.md.j2").render(
+        title=title, sections=sections, banner=banner, generated=generated_utc
+    )
+    return text.rstrip() + "\n"
 
 
 def render_html(
@@ -122,6 +135,11 @@ def render_html(
 def render_table_html(table: Table) -> str:
     """One table as HTML (``templates/table.html.j2``)."""
     return _environment().get_template("table.html.j2").render(b=table)
+
+
+def render_table_markdown(table: Table) -> str:
+    """One table as Markdown under its bold caption (``templates/table.md.j2``)."""
+    return _markdown_environment().get_template("table.md.j2").render(b=table)
 
 
 def default_title(data: ReportData) -> str:

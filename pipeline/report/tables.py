@@ -136,6 +136,13 @@ def _md_escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def _md_cell(cell: Cell) -> str:
+    """One Markdown table cell: a link as ``[text](href)``, any other cell escaped."""
+    if isinstance(cell, Link) and cell.href is not None:
+        return f"[{_md_escape(cell.text)}]({cell.href})"
+    return _md_escape(str(cell))
+
+
 @dataclass
 class Table:
     """A captioned table of preformatted cells.
@@ -161,25 +168,10 @@ class Table:
     note: str = ""
 
     def to_markdown(self) -> str:
-        """Return a GitHub-flavoured Markdown table preceded by its bold caption."""
-        out = [f"**Table: {_md_escape(self.caption)}**", ""]
-        out.append("| " + " | ".join(_md_escape(c) for c in self.columns) + " |")
-        out.append("|" + "|".join("---" for _ in self.columns) + "|")
-        for row in self.rows:
-            cells = []
-            for c in row:
-                if isinstance(c, Link):
-                    cells.append(
-                        f"[{_md_escape(c.text)}]({c.href})"
-                        if c.href is not None
-                        else _md_escape(str(c))
-                    )
-                else:
-                    cells.append(_md_escape(c))
-            out.append("| " + " | ".join(cells) + " |")
-        if self.note:
-            out += ["", f"*{_md_escape(self.note)}*"]
-        return "\n".join(out) + "\n"
+        """Return a GitHub-flavoured Markdown table preceded by its bold caption (``templates/table.md.j2``)."""
+        from pipeline.report.render import render_table_markdown
+
+        return render_table_markdown(self)
 
     def to_html(self) -> str:
         """Return an HTML ``<table>`` with a ``<caption>``, header and body (all text escaped)."""
