@@ -65,7 +65,7 @@ def literal_uses(source: str, names: dict[str, str]) -> list[tuple[int, str, str
             if value.startswith("."):
                 found = " " not in text and text.endswith(value)
             elif "." in value:
-                found = re.search(rf"(?<![\w.-]){re.escape(value)}(?![\w])", text) is not None
+                found = re.search(rf"(?<![\w.-]){re.escape(value)}(?![\w-]|\.\w)", text) is not None
             else:
                 found = (id(node) in joined and text == value) or re.search(
                     rf"(^|/){re.escape(value)}/", text
@@ -82,10 +82,11 @@ def test_the_checker_finds_literals_but_not_docstrings():
         'a = root / "angles"\n'
         'b = "no recordings.parquet here"\n'
         'c = f"{folder}/{folder}.motion"\n'
-        'd = {"angles": 1, "label": "Webots .motion"}\n'
+        'd = {"angles": 1, "label": "Webots .motion", "t": "report.md.j2"}\n'
+        'e = "no recordings.parquet."\n'
     )
     assert [(line, value) for line, _, value in literal_uses(source, names)] == [
-        (2, "angles"), (3, "recordings.parquet"), (4, ".motion"),
+        (2, "angles"), (3, "recordings.parquet"), (4, ".motion"), (6, "recordings.parquet"),
     ]
 
 
