@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import Figure, synthetic_corpus
+from pipeline import layout
+from pipeline.options import TaskRunner, options_of
 
 _TIMING_KEYS = ("fit_seconds", "latency_ms", "history")
 
@@ -47,10 +49,10 @@ def _preprocess_outputs(summary: dict[str, Any]) -> tuple[Any, Any, Any]:
     from pipeline.preprocess.store import read_angles
     from pipeline.preprocess.tensors import load_tensors
 
-    out = Path(summary["processed_dir"])
-    ledger = read_ledger(out / "recordings.parquet").sort_values("recording_id").reset_index(drop=True)
-    angles = read_angles(out / "angles").sort_values(["recording_id", "frame"]).reset_index(drop=True)
-    return ledger.drop(columns=["source_path"]), angles, load_tensors(out / "tensors.npz").X
+    out = layout.ProcessedLayout(Path(summary["processed_dir"]))
+    ledger = read_ledger(out.ledger).sort_values("recording_id").reset_index(drop=True)
+    angles = read_angles(out.angles).sort_values(["recording_id", "frame"]).reset_index(drop=True)
+    return ledger.drop(columns=["source_path"]), angles, load_tensors(out.tensors).X
 
 
 def preprocess(raw: Path, tmp: Path) -> dict[str, Any]:
@@ -58,7 +60,7 @@ def preprocess(raw: Path, tmp: Path) -> dict[str, Any]:
 
     out: dict[str, Any] = {}
     outputs = {}
-    for runner in ("thread", "dask"):
+    for runner in options_of(TaskRunner):
         t0 = time.perf_counter()
         summary = run_preprocess(_settings(tmp / runner, runner), str(raw), "canonical")
         out[f"{runner}_s"] = time.perf_counter() - t0
@@ -83,12 +85,12 @@ def grid(processed: Path, tmp: Path) -> dict[str, Any]:
     def grid_flow(jobs: list, stage: str) -> list[dict]:
         return run_fit_jobs(jobs, stage=stage)
 
-    ds = load_tensors(processed / "tensors.npz")
+    ds = load_tensors(layout.ProcessedLayout(processed).tensors)
     extra = ["training.epochs=3", "training.patience=0", "training.seeds=[0]",
              'training.splits=["random", "subject"]', "hmm.n_iter=5", "mlp.max_iter=50"]  # fmt: skip
     out: dict[str, Any] = {}
     rows = {}
-    for runner in ("thread", "dask"):
+    for runner in options_of(TaskRunner):
         settings = _settings(tmp / f"grid-{runner}", runner, extra)
         jobs = evaluation_jobs(ds, settings, "synthetic", progress=log_only)
         t0 = time.perf_counter()
@@ -118,24 +120,27 @@ def run(recordings: int = 1000) -> dict[str, Any]:
     return result
 
 
+def _speedup(name: str, what: str, part: dict[str, Any], anchor: str, target: str, met: bool) -> Figure:
+    """Dask beside the thread runner on the same work (``part``'s ``dask_s`` / ``thread_s``)."""
+    return Figure(
+        name=name, what=what, value=part["dask_s"], unit="s", anchor=anchor,
+        anchor_value=part["thread_s"], ratio=part["thread_s"] / part["dask_s"],
+        ratio_meaning="thread time / Dask time (> 1: Dask faster)", target=target, met=met,
+    )  # fmt: skip
+
+
 def figures(result: dict[str, Any]) -> list[Figure]:
-    out = []
     p = result["preprocess"]
-    out.append(Figure(
-        name="dask_preprocess_speedup",
-        what=f"preprocess flow, {p['recordings']:,} recordings, 2-worker LocalCluster (start-up included)",
-        value=p["dask_s"], unit="s", anchor="default thread runner (2 threads), same run", anchor_value=p["thread_s"],
-        ratio=p["thread_s"] / p["dask_s"], ratio_meaning="thread time / Dask time (> 1: Dask faster)",
-        target="identical outputs", met=p["identical"],
-    ))  # fmt: skip
+    out = [_speedup(
+        "dask_preprocess_speedup",
+        f"preprocess flow, {p['recordings']:,} recordings, 2-worker LocalCluster (start-up included)",
+        p, "default thread runner (2 threads), same run", "identical outputs", p["identical"],
+    )]  # fmt: skip
     g = result.get("grid", {})
     if "dask_s" in g:
-        out.append(Figure(
-            name="dask_grid_speedup",
-            what=f"evaluation grid, {g['jobs']} fits as Prefect tasks, 2-worker LocalCluster",
-            value=g["dask_s"], unit="s", anchor="default thread runner, same run", anchor_value=g["thread_s"],
-            ratio=g["thread_s"] / g["dask_s"], ratio_meaning="thread time / Dask time (> 1: Dask faster)",
-            target="identical metric rows", met=g["identical"],
+        out.append(_speedup(
+            "dask_grid_speedup", f"evaluation grid, {g['jobs']} fits as Prefect tasks, 2-worker LocalCluster",
+            g, "default thread runner, same run", "identical metric rows", g["identical"],
         ))  # fmt: skip
     return out
 

@@ -29,9 +29,6 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import tempfile  # noqa: E402
-import time  # noqa: E402
-import xml.etree.ElementTree as ET  # noqa: E402
-from collections.abc import Callable  # noqa: E402
 from datetime import UTC, datetime  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -40,23 +37,21 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from benchmarks.anchor import with_anchor  # noqa: E402
+from benchmarks.common import best_of, result_path  # noqa: E402
 from pipeline.atomic import write_json_atomic  # noqa: E402
-from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS  # noqa: E402
+from pipeline.joints import NAO_JOINTS  # noqa: E402
 from pipeline.robot import balance_trajectory, stability_summary, whole_body_com  # noqa: E402
+from pipeline.robot.synthetic_angles import flat_mode_motion, uniform_random_angles  # noqa: E402
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf  # noqa: E402
 
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
-URDF_PATH = Path(__file__).resolve().parents[2] / "shared" / "reference" / "nao_v50.urdf"
+URDF_PATH = REFERENCE_URDF
 TARGET_ABTN_FRAMES_PER_S = 10_000
 SUBSET = 10_000
 
 
 def random_configurations(n: int, seed: int = 0) -> np.ndarray:
     """Uniform random NAO angles within the V5 limits, shape (n, 24), radians."""
-    lo = np.array([NAO_V5_LIMITS[j][0] for j in NAO_JOINTS])
-    hi = np.array([NAO_V5_LIMITS[j][1] for j in NAO_JOINTS])
-    q = np.random.default_rng(seed).uniform(lo, hi, size=(n, len(NAO_JOINTS)))
-    q[:, NAO_JOINTS.index("RHipYawPitch")] = q[:, NAO_JOINTS.index("LHipYawPitch")]
-    return q
+    return uniform_random_angles(np.random.default_rng(seed), n)
 
 
 def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
@@ -74,17 +69,7 @@ def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
     parts, rid = [], 0
     while sum(len(p) for p in parts) < n:
         kind = kinds[rid % len(kinds)]
-        s = np.sin(np.pi * np.arange(length) / (length - 1)) ** 2 * rng.uniform(0.6, 1.0)
-        df = pd.DataFrame(0.0, index=range(length), columns=list(NAO_JOINTS))
-        for joint, peak in kind.items():
-            df[joint] = peak * s
-        for side in "LR":
-            df[f"{side}AnklePitch"] = -(df[f"{side}HipPitch"] + df[f"{side}KneePitch"])
-            df[f"{side}AnkleRoll"] = -df[f"{side}HipRoll"]
-        df.insert(0, "time_s", np.arange(length) / 30.0)
-        df.insert(0, "frame", np.arange(length))
-        df.insert(0, "recording_id", f"m{rid:05d}")
-        parts.append(df)
+        parts.append(flat_mode_motion(length, kind, f"m{rid:05d}", amplitude=rng.uniform(0.6, 1.0)))
         rid += 1
     out = pd.concat(parts, ignore_index=True).iloc[:n]
     joints = list(NAO_JOINTS)
@@ -92,28 +77,12 @@ def designed_motions(n: int, seed: int = 0) -> pd.DataFrame:
     return out
 
 
-def best_time(fn: Callable[[], Any], repeats: int) -> float:
-    """Smallest wall time of ``repeats`` calls, seconds."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def pinocchio_model() -> tuple[Any, Any, np.ndarray, np.ndarray]:
     """Pinocchio model of the mesh-stripped URDF with a free-flyer root."""
     import pinocchio as pin
 
-    tree = ET.parse(URDF_PATH)
-    for link in tree.getroot().iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "nao.urdf"
-        tree.write(path)
+        path = write_stripped_urdf(Path(tmp) / "nao.urdf", URDF_PATH)
         model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     idx = np.array([model.joints[model.getJointId(j)].idx_q for j in NAO_JOINTS])
     return pin, model, idx, pin.neutral(model)
@@ -132,6 +101,50 @@ def pinocchio_loop(
     return out
 
 
+def _com_loop_figures(q: np.ndarray, t_vec: float, max_loop_s: float, machine: dict[str, Any]) -> dict[str, Any]:
+    """The Pinocchio-loop CoM timing beside the vectorised one (``t_vec``), result keys."""
+    if not URDF_PATH.is_file():
+        return {"com_pinocchio_loop": {"skipped": f"URDF not found at {URDF_PATH}"}}
+    frames = len(q)
+    pin, model, idx, q0 = pinocchio_model()
+    machine["pinocchio"] = pin.__version__
+    sub = q[:SUBSET]
+    t_sub = best_of(lambda: pinocchio_loop(sub, pin, model, idx, q0), 1)
+    predicted = t_sub * frames / len(sub)
+    if predicted <= max_loop_s and frames > len(sub):
+        t_loop = best_of(lambda: pinocchio_loop(q, pin, model, idx, q0), 1)
+        timed, extrapolated = frames, False
+    else:
+        t_loop, timed, extrapolated = predicted, len(sub), frames > len(sub)
+    ref = pinocchio_loop(q[:timed] if timed < frames else q, pin, model, idx, q0)
+    err = np.abs(whole_body_com(q[: len(ref)]) - ref).max()
+    return {
+        "com_pinocchio_loop": {
+            "seconds": t_loop, "frames_per_s": frames / t_loop, "frames_timed": timed,
+            "extrapolated_from_subset": extrapolated,
+            "max_abs_difference_m": float(err),
+        },
+        "speedup_vectorised_over_pinocchio_loop": t_loop / t_vec,
+    }  # fmt: skip
+
+
+def _abtn_figures(df: pd.DataFrame, frames: int, repeats: int) -> dict[str, Any]:
+    """ABTN frames/s on one input (best of ``repeats``), its stage counts and stability."""
+    holder: dict[str, Any] = {}
+
+    def once() -> None:
+        holder["out"] = balance_trajectory(df)
+
+    t = best_of(once, repeats)
+    _, report = holder["out"]
+    return {
+        "seconds": t, "frames_per_s": frames / t,
+        "meets_target": frames / t >= TARGET_ABTN_FRAMES_PER_S,
+        "stage_counts": report["stage"].value_counts().to_dict(),
+        **stability_summary(report),
+    }  # fmt: skip
+
+
 def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn: bool = True) -> dict[str, Any]:
     """Run the benchmark and return its results (also written as JSON)."""
     q = random_configurations(frames)
@@ -147,54 +160,19 @@ def run(frames: int = 100_000, repeats: int = 3, max_loop_s: float = 120.0, abtn
             "cpu_count": os.cpu_count(),
         },  # fmt: skip
     }
-    t_vec = best_time(lambda: whole_body_com(q), repeats)
+    t_vec = best_of(lambda: whole_body_com(q), repeats)
     res["com_vectorised"] = {"seconds": t_vec, "frames_per_s": frames / t_vec}
-
-    if URDF_PATH.is_file():
-        pin, model, idx, q0 = pinocchio_model()
-        res["machine"]["pinocchio"] = pin.__version__
-        sub = q[:SUBSET]
-        t_sub = best_time(lambda: pinocchio_loop(sub, pin, model, idx, q0), 1)
-        predicted = t_sub * frames / len(sub)
-        if predicted <= max_loop_s and frames > len(sub):
-            t_loop = best_time(lambda: pinocchio_loop(q, pin, model, idx, q0), 1)
-            timed, extrapolated = frames, False
-        else:
-            t_loop, timed, extrapolated = predicted, len(sub), frames > len(sub)
-        ref = pinocchio_loop(q[:timed] if timed < frames else q, pin, model, idx, q0)
-        err = np.abs(whole_body_com(q[: len(ref)]) - ref).max()
-        res["com_pinocchio_loop"] = {
-            "seconds": t_loop, "frames_per_s": frames / t_loop, "frames_timed": timed,
-            "extrapolated_from_subset": extrapolated,
-            "max_abs_difference_m": float(err),
-        }  # fmt: skip
-        res["speedup_vectorised_over_pinocchio_loop"] = t_loop / t_vec
-    else:
-        res["com_pinocchio_loop"] = {"skipped": f"URDF not found at {URDF_PATH}"}
-
+    res.update(_com_loop_figures(q, t_vec, max_loop_s, res["machine"]))
     inputs = () if not abtn else (
         ("abtn_designed_flat_mode", designed_motions(frames)),
         ("abtn_random_configurations", pd.DataFrame(q, columns=list(NAO_JOINTS))),
     )
     for name, df in inputs:
-        holder: dict[str, Any] = {}
-
-        def once(df: pd.DataFrame = df, holder: dict[str, Any] = holder) -> None:
-            holder["out"] = balance_trajectory(df)
-
-        t = best_time(once, repeats)
-        _, report = holder["out"]
-        res[name] = {
-            "seconds": t, "frames_per_s": frames / t,
-            "meets_target": frames / t >= TARGET_ABTN_FRAMES_PER_S,
-            "stage_counts": report["stage"].value_counts().to_dict(),
-            **stability_summary(report),
-        }  # fmt: skip
+        res[name] = _abtn_figures(df, frames, repeats)
     res["target_abtn_frames_per_s"] = TARGET_ABTN_FRAMES_PER_S
     if abtn:
         with_anchor(res, {n: res[n]["frames_per_s"] for n in ("abtn_designed_flat_mode", "abtn_random_configurations")})
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S")
-    res["path"] = str(write_json_atomic(RESULTS_DIR / f"robot-{stamp}.json", res))
+    res["path"] = str(write_json_atomic(result_path("robot"), res))
     return res
 
 

@@ -9,17 +9,23 @@ is better). ``benchmarks/run_all.py`` collects them into ``results.json`` (with 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import platform
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from pipeline.layout import BENCH_RESULTS_DIR, MANIFEST_FILE
+
 ROOT = Path(__file__).resolve().parent.parent
+#: Each benchmark's own JSON results (``<kind>-<UTC time>.json``; git-ignored).
+RESULTS_DIR = ROOT / "benchmarks" / BENCH_RESULTS_DIR
 #: Generated corpora are cached here between runs (git-ignored, safe to delete).
-CACHE_DIR = ROOT / "benchmarks" / "results" / "corpora"
+CACHE_DIR = RESULTS_DIR / "corpora"
 DATASETS_DIR = Path(os.environ.get("KINECT_NAO_DATASETS", ROOT.parent / "shared" / "datasets"))
 
 
@@ -78,6 +84,21 @@ def best_of(fn: Callable[[], Any], repeats: int) -> float:
     return best
 
 
+def result_path(kind: str) -> Path:
+    """``benchmarks/results/<kind>-<UTC time>.json``: where one run of a benchmark goes."""
+    return RESULTS_DIR / f"{kind}-{datetime.now(UTC).strftime('%Y%m%dT%H%M%S')}.json"
+
+
+def save_result(kind: str, result: dict[str, Any]) -> Path:
+    """Write ``result`` to :func:`result_path` (atomic), print it and where it went."""
+    from pipeline.atomic import write_json_atomic
+
+    out = write_json_atomic(result_path(kind), result)
+    print(json.dumps(result, indent=2))
+    print(f"written: {out}")
+    return out
+
+
 def machine() -> dict[str, Any]:
     """The machine the figures were measured on (CPU model, cores, load, versions)."""
     import numpy as np
@@ -133,6 +154,6 @@ def synthetic_corpus(n_recordings: int, seed: int = 0) -> Path:
 
     subjects, reps = (n_recordings // 10, 1) if n_recordings <= 1000 else (100, n_recordings // 1000)
     out = CACHE_DIR / f"synthetic-{n_recordings}-seed{seed}-{_synth_fingerprint()}"
-    if not (out / "manifest.csv").is_file():
+    if not (out / MANIFEST_FILE).is_file():
         write_corpus(out, subjects=subjects, repetitions=reps, seed=seed)
     return out

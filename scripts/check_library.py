@@ -1,7 +1,7 @@
 """Check every exported exemplar of a motion library against the playability rules.
 
-For each entry of ``library.json`` it reads the exported ``trajectory.parquet`` (the
-exact times; the ``.motion``, NAOqi and ROS files carry the same samples) and checks:
+For each entry of ``library.json`` it reads the exported trajectory Parquet file (the
+exact times; the Webots, NAOqi and ROS files carry the same samples) and checks:
 
 * it starts at NAOqi's StandInit at t = 0;
 * every angle within NAO V5's joint limits;
@@ -34,6 +34,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from pipeline import layout  # noqa: E402
 from pipeline.config import Settings, load_settings  # noqa: E402
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS, NAO_V5_VELOCITY_LIMITS  # noqa: E402
 from pipeline.library.parsers import read_trajectory_parquet  # noqa: E402
@@ -72,8 +73,8 @@ def kinematic_checks(t: np.ndarray, q: np.ndarray, settings: Settings) -> dict[s
 
 
 def check_entry(entry_dir: Path, motion: str, settings: Settings, physics: bool) -> dict:
-    """All checks of one exported entry (its ``trajectory.parquet`` in ``entry_dir``)."""
-    traj = read_trajectory_parquet(entry_dir / "trajectory.parquet")
+    """All checks of one exported entry (its trajectory Parquet file in ``entry_dir``)."""
+    traj = read_trajectory_parquet(entry_dir / layout.TRAJECTORY_FILE)
     t = traj["time_s"].to_numpy(np.float64)
     q = traj[list(NAO_JOINTS)].to_numpy(np.float64)
     row = {"motion": motion, **kinematic_checks(t, q, settings)}
@@ -100,11 +101,11 @@ def check_entry(entry_dir: Path, motion: str, settings: Settings, physics: bool)
 def main(argv: list[str] | None = None) -> int:
     """Check a library folder; print a table and return 1 when an entry fails."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("library", type=Path, help="a motion library folder (holds library.json)")
+    ap.add_argument("library", type=Path, help=f"a motion library folder (holds {layout.LIBRARY_FILE})")
     ap.add_argument("--config", type=Path, default=ROOT / "pipeline.toml")
     ap.add_argument("--no-physics", action="store_true", help="kinematic checks only")
     args = ap.parse_args(argv)
-    lib = json.loads((args.library / "library.json").read_text())
+    lib = json.loads((args.library / layout.LIBRARY_FILE).read_text())
     settings = load_settings(args.config) if args.config.is_file() else Settings()
     rows = [check_entry(args.library / e["motion"], e["motion"], settings, not args.no_physics)
             for e in lib["entries"]]  # fmt: skip

@@ -17,14 +17,15 @@ and an equality constraint that makes the right joint follow.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from pipeline.config import PhysicsSettings
 from pipeline.joints import NAO_V5_EFFORT_LIMITS
-from pipeline.physics.params import PhysicsParams
 from pipeline.robot.kinematics import Chain, _walk, table_i_chains
 from pipeline.robot.model import RobotModel, robot_model
 from pipeline.robot.support import SOLE_OUTLINE_OUTWARD_M
@@ -177,7 +178,7 @@ SENSOR_LAYOUT: tuple[tuple[str, int], ...] = (
 def build_nao_mjcf(
     model: RobotModel | None = None,
     stiffness_nm_per_rad: float = 50.0,
-    params: PhysicsParams | None = None,
+    params: PhysicsSettings | None = None,
     *,
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
@@ -191,8 +192,8 @@ def build_nao_mjcf(
         Masses, local CoMs, link lengths and joint limits (default V5).
     stiffness_nm_per_rad : float
         Servo stiffness (position actuator kp) of every joint, N·m/rad.
-    params : PhysicsParams, optional
-        Time step, damping, armature, friction (defaults: :class:`PhysicsParams`).
+    params : PhysicsSettings, optional
+        Time step, damping, armature, friction (defaults: the ``[physics]`` section's).
     friction, damping_nms_per_rad : float, optional
         Override ``params.friction`` / ``params.servo_damping_nms_per_rad``.
     sole_scale : float
@@ -206,10 +207,40 @@ def build_nao_mjcf(
         boxes ``l_sole`` / ``r_sole``, a ``floor`` plane and the sensors of
         :data:`SENSOR_LAYOUT`.
     """
-    model = model or robot_model()
-    p = params or PhysicsParams()
-    mu = p.friction if friction is None else friction
-    kv = p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
+    resolved = _model_parameters(params, friction, damping_nms_per_rad)
+    return _mjcf(model or robot_model(), stiffness_nm_per_rad, resolved, sole_scale)
+
+
+@dataclass(frozen=True)
+class _MjcfParameters:
+    """What of the ``[physics]`` section the MJCF depends on, resolved (hashable: a cache key)."""
+
+    timestep_s: float
+    armature_kgm2: float
+    frictionloss_nm: float
+    friction: float
+    damping_nms_per_rad: float
+
+
+def _model_parameters(
+    params: PhysicsSettings | None, friction: float | None, damping_nms_per_rad: float | None
+) -> _MjcfParameters:
+    """Resolve the MJCF's parameters: ``params`` (default section) with the variant's overrides."""
+    p = params if params is not None else PhysicsSettings()
+    return _MjcfParameters(
+        timestep_s=p.timestep_s,
+        armature_kgm2=p.armature_kgm2,
+        frictionloss_nm=p.frictionloss_nm,
+        friction=p.friction if friction is None else friction,
+        damping_nms_per_rad=(
+            p.servo_damping_nms_per_rad if damping_nms_per_rad is None else damping_nms_per_rad
+        ),
+    )
+
+
+def _mjcf(model: RobotModel, stiffness_nm_per_rad: float, p: _MjcfParameters, sole_scale: float) -> str:
+    """Return the MJCF document of :func:`build_nao_mjcf` from its resolved parameters."""
+    mu = p.friction
     chains = "".join(_chain_xml(model, rows, sole_scale) for _, rows in chain_geometry(model))
     return (
         '<mujoco model="nao_v5_from_tables">'
@@ -229,28 +260,36 @@ def build_nao_mjcf(
         "</body>"
         "</worldbody>"
         '<equality><joint name="hip_yaw_pitch_motor" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0"/></equality>'
-        f"<actuator>{_actuators_xml(model, stiffness_nm_per_rad, kv)}</actuator>"
+        f"<actuator>{_actuators_xml(model, stiffness_nm_per_rad, p.damping_nms_per_rad)}</actuator>"
         f"<sensor>{_sensors_xml()}</sensor>"
         "</mujoco>"
     )
 
 
-@lru_cache(maxsize=16)
 def compiled_model(
     stiffness_nm_per_rad: float,
-    params: PhysicsParams,
+    params: PhysicsSettings,
     friction: float | None = None,
     damping_nms_per_rad: float | None = None,
     version: str = "V5",
     sole_scale: float = 1.0,
 ) -> mujoco.MjModel:
-    """Compile the NAO ``mujoco.MjModel`` (cached per stiffness / parameters / variant)."""
+    """Compile the NAO ``mujoco.MjModel`` (cached per stiffness / model parameters / variant).
+
+    The cache key is what the MJCF depends on: the stiffness, the resolved time step,
+    armature, friction loss, friction and damping, the robot version and the sole scale.
+    """
+    resolved = _model_parameters(params, friction, damping_nms_per_rad)
+    return _compiled(stiffness_nm_per_rad, resolved, version, sole_scale)
+
+
+@lru_cache(maxsize=16)
+def _compiled(
+    stiffness_nm_per_rad: float, resolved: _MjcfParameters, version: str, sole_scale: float
+) -> mujoco.MjModel:
     import mujoco
 
-    xml = build_nao_mjcf(
-        robot_model(version), stiffness_nm_per_rad, params,
-        friction=friction, damping_nms_per_rad=damping_nms_per_rad, sole_scale=sole_scale,
-    )  # fmt: skip
+    xml = _mjcf(robot_model(version), stiffness_nm_per_rad, resolved, sole_scale)
     return mujoco.MjModel.from_xml_string(xml)
 
 

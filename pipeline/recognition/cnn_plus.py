@@ -24,7 +24,6 @@ What differs from the Table V network (``cnn``), and why (docs/RECOGNITION.md):
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
@@ -33,15 +32,19 @@ import numpy as np
 import torch
 from torch import nn
 
+from pipeline import layout
 from pipeline.errors import DataContractError
+from pipeline.options import CNNPooling, options_of
 from pipeline.recognition.augment import Augmentation, Augmenter, mirror_channels, mirror_twins
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor, pad_offsets
 from pipeline.recognition.training import (
     EpochProgress,
     Recipe,
+    load_weights,
     predict_logits,
     resolve_device,
+    save_weights,
     seed_everything,
     train_network,
 )
@@ -102,7 +105,7 @@ class MultiScaleCNN(nn.Module):
         pooling: str = "avg",
     ) -> None:
         super().__init__()
-        if pooling not in ("avg", "avgmax"):
+        if pooling not in options_of(CNNPooling):
             raise ValueError(f"pooling must be 'avg' or 'avgmax', not {pooling!r}")
         self.pooling = pooling
         self.down = nn.AvgPool1d(downsample, ceil_mode=True) if downsample > 1 else nn.Identity()
@@ -196,7 +199,7 @@ class CNNPlusClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "cnn_plus"
-    model_file: ClassVar[str] = "model.pt"
+    model_file: ClassVar[str] = layout.TORCH_MODEL_FILE
     _runtime_params: ClassVar[tuple[str, ...]] = ("progress",)
 
     def __init__(
@@ -301,7 +304,9 @@ class CNNPlusClassifier(MotionClassifier):
         return batch
 
     # -- estimator hooks -----------------------------------------------------------------
-    def _fit_encoded(self, X, y, lengths, X_val, y_val, lengths_val) -> None:  # noqa: ANN001
+    def _fit_encoded(self, data: EncodedFit) -> None:
+        X, y, lengths = data.X, data.y, data.lengths
+        X_val, y_val, lengths_val = data.X_val, data.y_val, data.lengths_val
         X = check_tensor(np.asarray(X, dtype=np.float32))
         lengths = self._lengths(X, lengths)
         self.n_features_, self.input_length_ = X.shape[2], X.shape[1]
@@ -412,15 +417,13 @@ class CNNPlusClassifier(MotionClassifier):
         state["mean"], state["std"] = torch.from_numpy(self.mean_), torch.from_numpy(self.std_)
         for key, value in (getattr(self, "readout_", None) or {}).items():
             state[f"readout.{key}"] = torch.from_numpy(np.asarray(value))
-        buffer = io.BytesIO()
-        torch.save(state, buffer)
-        path.write_bytes(buffer.getvalue())
+        save_weights(path, state)
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
         self.n_features_ = int(state["n_features"])
         self.input_length_ = int(state["input_length"])
         self.best_epochs_ = state.get("best_epochs", [])
-        weights = torch.load(path, map_location="cpu", weights_only=True)
+        weights = load_weights(path)
         self.mean_, self.std_ = weights.pop("mean").numpy(), weights.pop("std").numpy()
         readout = {
             k.removeprefix("readout."): weights.pop(k).numpy()

@@ -30,8 +30,9 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.special import logsumexp
 
+from pipeline import layout
 from pipeline.errors import ConfigError, DataContractError
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import unpad_sequences
 
 
@@ -95,6 +96,12 @@ def _mix_uniform(p: np.ndarray, floor: float) -> np.ndarray:
     return (1.0 - floor) * p + floor / p.shape[-1]
 
 
+#: The arrays of ``model.npz``, in file order; each is the fitted attribute ``<name>_``.
+_MODEL_ARRAYS: tuple[str, ...] = (
+    "scaler_mean", "scaler_scale", "centres", "startprob", "transmat", "emissionprob",
+)
+
+
 class HMMClassifier(MotionClassifier):
     """One discrete HMM per motion class over k-means symbols of joint-angle frames.
 
@@ -129,7 +136,7 @@ class HMMClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "hmm"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(
         self,
@@ -194,18 +201,11 @@ class HMMClassifier(MotionClassifier):
         )
 
     # -- estimator hooks ----------------------------------------------------------------
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from hmmlearn.hmm import CategoricalHMM
         from sklearn.cluster import KMeans
 
+        X, y, lengths = data.X, data.y, data.lengths
         sequences = unpad_sequences(X, lengths, self.pad_mode)
         frames = np.concatenate(sequences, axis=0).astype(np.float64)
         if len(frames) < self.n_symbols:
@@ -247,24 +247,12 @@ class HMMClassifier(MotionClassifier):
 
     def _write_model(self, path: Path) -> None:
         with open(path, "wb") as fh:
-            np.savez(
-                fh,
-                scaler_mean=self.scaler_mean_,
-                scaler_scale=self.scaler_scale_,
-                centres=self.centres_,
-                startprob=self.startprob_,
-                transmat=self.transmat_,
-                emissionprob=self.emissionprob_,
-            )
+            np.savez(fh, **{name: getattr(self, f"{name}_") for name in _MODEL_ARRAYS})
 
     def _read_model(self, path: Path, state: dict[str, Any]) -> None:
         with np.load(path, allow_pickle=False) as data:
-            self.scaler_mean_ = data["scaler_mean"]
-            self.scaler_scale_ = data["scaler_scale"]
-            self.centres_ = data["centres"]
-            self.startprob_ = data["startprob"]
-            self.transmat_ = data["transmat"]
-            self.emissionprob_ = data["emissionprob"]
+            for name in _MODEL_ARRAYS:
+                setattr(self, f"{name}_", data[name])
         self.converged_ = state.get("converged", [])
 
     def _state(self) -> dict[str, Any]:

@@ -19,8 +19,9 @@ import numpy as np
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.preprocessing import StandardScaler
 
+from pipeline import layout
 from pipeline.errors import DataContractError
-from pipeline.recognition.base import MotionClassifier, softmax
+from pipeline.recognition.base import EncodedFit, MotionClassifier, softmax
 from pipeline.recognition.sequences import check_tensor
 
 #: Names of the MiniRocket multivariate parameter arrays, in aeon's tuple order.
@@ -53,7 +54,7 @@ class MiniRocketClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "minirocket"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(self, n_kernels: int = 10_000, max_dilations_per_kernel: int = 32, seed: int = 0) -> None:
         self.n_kernels = n_kernels
@@ -70,9 +71,10 @@ class MiniRocketClassifier(MotionClassifier):
             )
         return X
 
-    def _fit_encoded(self, X, y, lengths, X_val, y_val, lengths_val) -> None:  # noqa: ANN001
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from aeon.transformations.collection.convolution_based import MiniRocket
 
+        X, y = data.X, data.y
         X = self._check(X)
         self.n_features_, self.input_length_ = X.shape[2], X.shape[1]
         rocket = MiniRocket(self.n_kernels, self.max_dilations_per_kernel, random_state=self.seed)

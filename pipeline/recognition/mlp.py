@@ -24,8 +24,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from pipeline import layout
 from pipeline.errors import ConfigError, DataContractError
-from pipeline.recognition.base import MotionClassifier
+from pipeline.recognition.base import EncodedFit, MotionClassifier
 from pipeline.recognition.sequences import check_tensor, unpad_sequences
 
 #: Names of the per-channel statistics of ``features="stats"``, in column order.
@@ -96,7 +97,7 @@ class MLPMotionClassifier(MotionClassifier):
     """
 
     estimator_name: ClassVar[str] = "mlp"
-    model_file: ClassVar[str] = "model.npz"
+    model_file: ClassVar[str] = layout.ARRAY_MODEL_FILE
 
     def __init__(
         self,
@@ -144,20 +145,13 @@ class MLPMotionClassifier(MotionClassifier):
             return X.reshape(len(X), -1).astype(np.float64)
         raise ConfigError(f"mlp.features must be 'stats' or 'flat', got {self.features!r}")
 
-    def _fit_encoded(
-        self,
-        X: Any,
-        y: np.ndarray,
-        lengths: Any,
-        X_val: Any,
-        y_val: np.ndarray | None,
-        lengths_val: Any,
-    ) -> None:
+    def _fit_encoded(self, data: EncodedFit) -> None:
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPClassifier
         from sklearn.pipeline import make_pipeline
         from sklearn.preprocessing import StandardScaler
 
+        X, y, lengths = data.X, data.y, data.lengths
         self.input_length_ = None
         F = self.transform(X, lengths)
         if self.features == "flat":

@@ -253,49 +253,51 @@ _EXPERIMENT_COLUMNS = [
 ]
 
 
-def experiments_table(data: ReportData, dataset: str) -> Table:
-    """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
+def _experiment_kinds(data: ReportData, dataset: str) -> tuple[pd.DataFrame, pd.Series, float]:
+    """Mean rows of ``dataset``'s experiments, the kind of each row and the accuracy scale."""
     assert data.experiments is not None
     scale = data.scales.get("experiments", 100.0)
     means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    means = means[~means["experiment"].map(experiment_kind).isin(["optimizer", "hmm_grid"])]
+    return means, means["experiment"].map(experiment_kind), scale
+
+
+def _experiment_table(
+    data: ReportData, dataset: str, means: pd.DataFrame, scale: float, key: str, what: str,
+    detail: str, error_note: str = "",
+) -> Table:
+    """Tabulate ``means`` as "<what> on <dataset> (<detail>)", a ``note`` column where a value failed."""
     rows, has_error = _experiment_rows(means, scale)
     return Table(
-        key=f"experiments-{slug(dataset)}",
-        caption=f"1D-CNN hyper-parameter experiments on {dataset_label(dataset, data.is_synthetic(dataset))} "
-        "(mean over seeds)",
+        key=f"{key}-{slug(dataset)}",
+        caption=f"{what} on {dataset_label(dataset, data.is_synthetic(dataset))} ({detail})",
         columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
         rows=rows,
-        note="Empty accuracies: the network could not be built with that value."
-        if has_error
-        else "",
-    )
+        note=error_note if has_error else "",
+    )  # fmt: skip
+
+
+def experiments_table(data: ReportData, dataset: str) -> Table:
+    """Fig. 10 analogue in numbers: 1D-CNN accuracy per kernel size, pool size, learning rate (and other CNN factors)."""
+    means, kind, scale = _experiment_kinds(data, dataset)
+    cnn = means[~kind.isin(["optimizer", "hmm_grid"])]
+    return _experiment_table(data, dataset, cnn, scale, "experiments", "1D-CNN hyper-parameter experiments",
+                             "mean over seeds", "Empty accuracies: the network could not be built with that value.")  # fmt: skip
 
 
 def hmm_grid_table(data: ReportData, dataset: str) -> Table | None:
     """Tabulate the HMM baseline's states × symbols grid (Ajili et al.), or ``None`` if not run."""
-    assert data.experiments is not None
-    scale = data.scales.get("experiments", 100.0)
-    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    means = means[means["experiment"].map(experiment_kind) == "hmm_grid"]
-    if means.empty:
+    means, kind, scale = _experiment_kinds(data, dataset)
+    grid = means[kind == "hmm_grid"]
+    if grid.empty:
         return None
-    rows, has_error = _experiment_rows(means, scale)
-    return Table(
-        key=f"hmm-grid-{slug(dataset)}",
-        caption=f"HMM states × symbols grid on {dataset_label(dataset, data.is_synthetic(dataset))} "
-        "(value: states x symbols; mean over seeds)",
-        columns=_EXPERIMENT_COLUMNS + (["note"] if has_error else []),
-        rows=rows,
-    )
+    return _experiment_table(data, dataset, grid, scale, "hmm-grid", "HMM states × symbols grid",
+                             "value: states x symbols; mean over seeds")  # fmt: skip
 
 
 def optimiser_table(data: ReportData, dataset: str) -> Table | None:
     """Table VI analogue: test accuracy per optimiser (mean over seeds) beside the paper's."""
-    assert data.experiments is not None
-    scale = data.scales.get("experiments", 100.0)
-    means = experiment_means(data.experiments[data.experiments["dataset"] == dataset])
-    opt = means[means["experiment"].map(experiment_kind) == "optimizer"]
+    means, kind, scale = _experiment_kinds(data, dataset)
+    opt = means[kind == "optimizer"]
     if opt.empty:
         return None
     rows: list[list[Cell]] = []

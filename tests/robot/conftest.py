@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -10,22 +9,12 @@ import pandas as pd
 import pytest
 
 from pipeline.joints import NAO_JOINTS, NAO_V5_LIMITS
-from tests.conftest import ROOT
+from pipeline.robot.synthetic_angles import flat_mode_motion, uniform_random_angles
+from pipeline.urdf import REFERENCE_URDF, write_stripped_urdf
 
-URDF_PATH = ROOT.parent / "shared" / "reference" / "nao_v50.urdf"
+URDF_PATH = REFERENCE_URDF
 LIMITS_LO = np.array([NAO_V5_LIMITS[n][0] for n in NAO_JOINTS])
 LIMITS_HI = np.array([NAO_V5_LIMITS[n][1] for n in NAO_JOINTS])
-
-
-def stripped_urdf(src: Path, dst: Path) -> Path:
-    """Copy ``src`` without <visual>/<collision> elements (the meshes are not available)."""
-    tree = ET.parse(src)
-    for link in tree.getroot().iter("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
-    tree.write(dst)
-    return dst
 
 
 class PinocchioNao:
@@ -67,14 +56,12 @@ def pinocchio_nao(tmp_path_factory: pytest.TempPathFactory) -> PinocchioNao:
     pytest.importorskip("pinocchio")
     if not URDF_PATH.is_file():
         pytest.skip(f"reference URDF not found at {URDF_PATH}")
-    return PinocchioNao(stripped_urdf(URDF_PATH, tmp_path_factory.mktemp("urdf") / "nao.urdf"))
+    return PinocchioNao(write_stripped_urdf(tmp_path_factory.mktemp("urdf") / "nao.urdf", URDF_PATH))
 
 
 def random_angles(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
     """Uniform random NAO angles (n, 24) within the V5 limits (scaled about 0), HipYawPitch tied."""
-    q = rng.uniform(LIMITS_LO, LIMITS_HI, size=(n, len(NAO_JOINTS))) * scale
-    q[:, NAO_JOINTS.index("RHipYawPitch")] = q[:, NAO_JOINTS.index("LHipYawPitch")]
-    return q
+    return uniform_random_angles(rng, n, scale)
 
 
 def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
@@ -84,19 +71,7 @@ def motion(n: int, recording_id: str = "rec", **peaks: float) -> pd.DataFrame:
     and AnkleRoll = −HipRoll, clipped to the joint limits, as the mapping produces them.
     Columns: recording_id, frame, time_s (30 Hz), then the 24 NAO joints.
     """
-    t = np.arange(n) / 30.0
-    s = np.sin(np.pi * np.arange(n) / (n - 1)) ** 2
-    df = pd.DataFrame(0.0, index=range(n), columns=list(NAO_JOINTS))
-    for name, peak in peaks.items():
-        df[name] = peak * s
-    for side in "LR":
-        df[f"{side}AnklePitch"] = -(df[f"{side}HipPitch"] + df[f"{side}KneePitch"])
-        df[f"{side}AnkleRoll"] = -df[f"{side}HipRoll"]
-    df[list(NAO_JOINTS)] = np.clip(df[list(NAO_JOINTS)].to_numpy(), LIMITS_LO, LIMITS_HI)
-    df.insert(0, "time_s", t)
-    df.insert(0, "frame", np.arange(n))
-    df.insert(0, "recording_id", recording_id)
-    return df
+    return flat_mode_motion(n, peaks, recording_id, clip=True)
 
 
 def synthetic_frames(motion_name: str, subject: int = 1, repetition: int = 1, seed: int = 0) -> pd.DataFrame:
