@@ -14,7 +14,8 @@ between two runs of the same code on the same data:
   and normalising paths (the tree's root becomes ``<ROOT>``, any other absolute path
   its file name) and ISO timestamps.
 * HTML / Markdown / text: the same text after the same normalisation of timestamps,
-  "Generated ..." lines and paths.
+  "Generated ..." lines, paths and SHA-256 digests (the report prints those of files
+  with timings in them; the files are compared themselves).
 * ``.npz``: the same arrays; anything else: the same bytes.
 
 Prints one line per difference and exits 0 when the trees are identical, 1 otherwise
@@ -46,6 +47,9 @@ IGNORED_SUFFIXES = (".log", ".lock", ".pyc", ".db", ".sqlite")
 _TIMESTAMP = re.compile(r"\d{4}-\d{2}-\d{2}[ T]\d{2}:\d{2}(:\d{2}(\.\d+)?)?( ?UTC|Z|[+-]\d{2}:?\d{2})?")
 _GENERATED = re.compile(r"Generated [^<\n]*?\.")
 _UUID = re.compile(r"\b[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\b")
+#: A SHA-256 digest the report prints of another output file (runs.csv holds fit times,
+#: library.json its creation time): that file itself is compared, without its timings.
+_SHA256 = re.compile(r"\b[0-9a-f]{64}\b")
 _ABS_PATH = re.compile(r"(?<![\w.])/(?:[\w.@+-]+/)+([\w.@+-]+)")
 TEXT_SUFFIXES = (".html", ".htm", ".md", ".txt", ".motion", ".xml", ".yaml", ".yml", ".toml")
 
@@ -56,6 +60,7 @@ def normalise_text(text: str, root: Path) -> str:
     text = _GENERATED.sub("Generated <TIME>.", text)
     text = _TIMESTAMP.sub("<TIME>", text)
     text = _UUID.sub("<UUID>", text)
+    text = _SHA256.sub("<SHA256>", text)
     return _ABS_PATH.sub(lambda m: "<PATH>/" + m.group(1), text)
 
 

@@ -75,6 +75,6 @@ def test_bad_root_is_a_usage_error(tmp_path) -> None:
     assert compare_outputs.main([str(tmp_path / "nope"), str(tmp_path)]) == 2
 
 
-@pytest.mark.parametrize("text", ["Generated 2026-12-16 05:00 UTC.", "at 2026-12-16T05:00:00Z", "id 123e4567-e89b-12d3-a456-426614174000"])
+@pytest.mark.parametrize("text", ["Generated 2026-12-16 05:00 UTC.", "at 2026-12-16T05:00:00Z", "id 123e4567-e89b-12d3-a456-426614174000", "sha256 2026" + "0" * 60])
 def test_run_noise_is_normalised(text, tmp_path) -> None:
     assert "2026" not in compare_outputs.normalise_text(text, tmp_path) and "123e4567" not in compare_outputs.normalise_text(text, tmp_path)
