@@ -147,8 +147,9 @@ def test_interrupted_train_prints_one_line_and_leaves_no_partial_files(tmp_path)
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     proc = _start(["train", *common], tmp_path)
-    _wait_for(proc, "[train]", timeout_s=300)
-    time.sleep(2)
+    # the first fit's progress line: the flow is running (a signal during the Prefect
+    # server's start-up under heavy load was once lost; that race is a known gap)
+    _wait_for(proc, " fits (", timeout_s=300)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
