@@ -9,7 +9,8 @@ Each root holds the run's output folders (default ``data/processed``, ``models``
 between two runs of the same code on the same data:
 
 * Parquet / CSV: the same columns and values (NaN equals NaN); timing columns
-  (``fit_seconds``, ``latency_ms``, ...) are dropped first.
+  (``fit_seconds``, ``latency_ms``, ...) are dropped first, and absolute paths in text
+  cells compare by file name (two checkouts in two folders).
 * JSON: the same structure and values after removing timing / timestamp / run-id keys
   and normalising paths (the tree's root becomes ``<ROOT>``, any other absolute path
   its file name) and ISO timestamps.
@@ -49,9 +50,13 @@ _GENERATED = re.compile(r"Generated [^<\n]*?\.")
 _UUID = re.compile(r"\b[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\b")
 #: A SHA-256 digest the report prints of another output file (runs.csv holds fit times,
 #: library.json its creation time): that file itself is compared, without its timings.
-_SHA256 = re.compile(r"\b[0-9a-f]{64}\b")
+_SHA256 = re.compile(r"\bsha256 [0-9a-f]{12,64}\b|\b[0-9a-f]{64}\b")
 _ABS_PATH = re.compile(r"(?<![\w.])/(?:[\w.@+-]+/)+([\w.@+-]+)")
 TEXT_SUFFIXES = (".html", ".htm", ".md", ".txt", ".motion", ".xml", ".yaml", ".yml", ".toml")
+
+
+def _PATH_NAME(m: re.Match) -> str:  # noqa: N802 - a substitution, used like a constant
+    return "<PATH>/" + m.group(1)
 
 
 def normalise_text(text: str, root: Path) -> str:
@@ -60,8 +65,8 @@ def normalise_text(text: str, root: Path) -> str:
     text = _GENERATED.sub("Generated <TIME>.", text)
     text = _TIMESTAMP.sub("<TIME>", text)
     text = _UUID.sub("<UUID>", text)
-    text = _SHA256.sub("<SHA256>", text)
-    return _ABS_PATH.sub(lambda m: "<PATH>/" + m.group(1), text)
+    text = _SHA256.sub("sha256 <SHA256>", text)
+    return _ABS_PATH.sub(_PATH_NAME, text)
 
 
 def normalise_json(obj: Any, root: Path) -> Any:
@@ -89,6 +94,8 @@ def _frames_differ(a: Any, b: Any) -> str | None:
         x, y = a[col].reset_index(drop=True), b[col].reset_index(drop=True)
         if str(x.dtype) != str(y.dtype):
             return f"column {col!r}: dtype {x.dtype} != {y.dtype}"
+        if x.dtype.kind in "OTU" and not x.equals(y):  # paths of two checkouts: by file name
+            x, y = (v.map(lambda c: _ABS_PATH.sub(_PATH_NAME, c) if isinstance(c, str) else c) for v in (x, y))
         if not x.equals(y):
             same = (x == y) | (x.isna() & y.isna())
             first = int((~same).to_numpy().argmax())

@@ -78,3 +78,11 @@ def test_bad_root_is_a_usage_error(tmp_path) -> None:
 @pytest.mark.parametrize("text", ["Generated 2026-12-16 05:00 UTC.", "at 2026-12-16T05:00:00Z", "id 123e4567-e89b-12d3-a456-426614174000", "sha256 2026" + "0" * 60])
 def test_run_noise_is_normalised(text, tmp_path) -> None:
     assert "2026" not in compare_outputs.normalise_text(text, tmp_path) and "123e4567" not in compare_outputs.normalise_text(text, tmp_path)
+
+
+def test_paths_in_table_cells_compare_by_file_name() -> None:
+    a = pd.DataFrame({"source_path": ["/work/before/data/raw/x/r1.csv"], "v": [1.0]})
+    b = pd.DataFrame({"source_path": ["/work/after/data/raw/x/r1.csv"], "v": [1.0]})
+    c = pd.DataFrame({"source_path": ["/work/after/data/raw/x/r2.csv"], "v": [1.0]})
+    assert compare_outputs._frames_differ(a, b) is None
+    assert "source_path" in compare_outputs._frames_differ(a, c)
