@@ -6,7 +6,7 @@ PIP := $(PY) -m pip
 # torch 2.13.0 first: on these machines its CPU wheel is on disk; an unpinned torch pulls a CUDA build.
 TORCH_PIN ?= torch==2.13.0
 
-.PHONY: run test test-slow lint bench bench-scale clean-outputs
+.PHONY: run test test-slow lint bench bench-scale check-library clean-outputs
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +45,13 @@ bench: $(VENV)/.installed-dev
 # adds 10,000 recordings end to end and the Dask comparison (opt-in: ~10 more minutes)
 bench-scale: $(VENV)/.installed-dev
 	$(PY) -m benchmarks.run_all --scale
+
+# every exported exemplar of a library against the playability rules, then replayed on the
+# URDF-built NAO (scripts/; DATASET=kg10 after the README's Kinder-Gator run)
+DATASET ?= synthetic
+check-library: $(VENV)/.installed-run
+	$(PY) scripts/check_library.py models/motion_library/$(DATASET)
+	$(PY) scripts/independent_replay.py models/motion_library/$(DATASET) --kp 40 80 150
 
 clean-outputs:
 	rm -rf data/processed/* models/* reports/* data/raw/synthetic
