@@ -29,40 +29,9 @@ def physics_motion_task(
     processed_dir: str, recording_ids: list[str], settings: Settings, dataset: str, motion: str
 ) -> list[dict[str, Any]]:
     """Simulate the three versions of one motion's sampled recordings."""
-    from pipeline.library.build import default_trajectory_fn
-    from pipeline.physics.versions import check_versions
-    from pipeline.preprocess.store import read_angles
+    from pipeline.physics.versions import check_stored_recordings
 
-    frames = read_angles(
-        layout.ProcessedLayout(Path(processed_dir)).angles, recording_ids=recording_ids
-    )
-    traj_fn = default_trajectory_fn(settings)
-    rows: list[dict[str, Any]] = []
-    for rid, g in frames.groupby("recording_id", sort=True):
-        g = g.sort_values("frame").reset_index(drop=True)
-        rows += check_versions(
-            g,
-            settings,
-            traj_fn,
-            dataset=dataset,
-            motion=motion,
-            recording_id=str(rid),
-        )
-    return rows
-
-
-def labelled_recordings(ledger: pd.DataFrame) -> pd.DataFrame:
-    """``recording_id, motion`` of the processed recordings, ``motion`` = the class label.
-
-    With a label set (KG-10) only the recordings it labels are kept, named by their label.
-    """
-    ok = ledger[ledger["status"] == "processed"]
-    if "label" in ok.columns:
-        label = ok["label"].fillna("").astype(str)
-        keep = (label != "").to_numpy()
-        if keep.any():
-            return pd.DataFrame({"recording_id": ok["recording_id"], "motion": label})[keep]
-    return ok[["recording_id", "motion"]]
+    return check_stored_recordings(processed_dir, recording_ids, settings, dataset=dataset, motion=motion)
 
 
 def _merge_write(path: Path, table: pd.DataFrame, dataset: str) -> pd.DataFrame:
@@ -81,7 +50,12 @@ def physics_flow(
 ) -> dict[str, Any]:
     """Simulate raw / ABTN / planned versions of ``dataset``'s recordings; write the tables."""
     from pipeline.ingest.ledger import read_ledger
-    from pipeline.physics.versions import RECORDING_COLUMNS, sample_recordings, summarise_physics
+    from pipeline.physics.versions import (
+        RECORDING_COLUMNS,
+        labelled_recordings,
+        sample_recordings,
+        summarise_physics,
+    )
 
     processed = Path(processed_dir or Path(settings.paths.processed_dir) / dataset)
     ledger = read_ledger(layout.ProcessedLayout(processed).ledger)

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from pipeline import layout
 from pipeline.joints import NAO_JOINTS
 from pipeline.physics.params import physics_params
 from pipeline.physics.verdict import PhysicsVerdict, check_trajectory, run_failure
@@ -196,3 +198,43 @@ def summarise_physics(records: pd.DataFrame) -> pd.DataFrame:
         .drop(columns=["_m", "_v"])
         .reset_index(drop=True)
     )
+
+
+def labelled_recordings(ledger: pd.DataFrame) -> pd.DataFrame:
+    """``recording_id, motion`` of the processed recordings, ``motion`` = the class label.
+
+    With a label set (KG-10) only the recordings it labels are kept, named by their label.
+    """
+    ok = ledger[ledger["status"] == "processed"]
+    if "label" in ok.columns:
+        label = ok["label"].fillna("").astype(str)
+        keep = (label != "").to_numpy()
+        if keep.any():
+            return pd.DataFrame({"recording_id": ok["recording_id"], "motion": label})[keep]
+    return ok[["recording_id", "motion"]]
+
+
+def check_stored_recordings(
+    processed_dir: str | Path, recording_ids: list[str], settings: Any, **keys: Any
+) -> list[dict[str, Any]]:
+    """:func:`check_versions` of stored recordings (the processed angle store), in id order.
+
+    Parameters
+    ----------
+    processed_dir : path
+        A dataset's processed folder (``layout.ProcessedLayout``).
+    recording_ids : list of str
+    settings : Settings
+    **keys
+        Extra columns of every row (``dataset``, ``motion``).
+    """
+    from pipeline.library.build import default_trajectory_fn
+    from pipeline.preprocess.store import read_angles
+
+    frames = read_angles(layout.ProcessedLayout(Path(processed_dir)).angles, recording_ids=recording_ids)
+    traj_fn = default_trajectory_fn(settings)
+    rows: list[dict[str, Any]] = []
+    for rid, g in frames.groupby("recording_id", sort=True):
+        g = g.sort_values("frame").reset_index(drop=True)
+        rows += check_versions(g, settings, traj_fn, **keys, recording_id=str(rid))
+    return rows

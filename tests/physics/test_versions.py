@@ -88,7 +88,7 @@ def test_report_blocks_label_synthetic_data(tmp_path, records):
 
 
 def test_physics_flow_uses_the_label_sets_classes():
-    from flows.physics import labelled_recordings
+    from pipeline.physics.versions import labelled_recordings
 
     ledger = pd.DataFrame({
         "recording_id": ["a", "b", "c", "d"],
