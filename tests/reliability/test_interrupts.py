@@ -153,8 +153,8 @@ def test_interrupted_train_prints_one_line_and_leaves_no_partial_files(tmp_path)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     if proc.returncode == 0 and not err:
-        # seen 3 times in ~10 runs on a 2-core machine at load > 5, never when idle:
-        # the train command then exits 0 silently. Known gap, not yet understood.
+        # seen under load and inside the full suite, never when run alone: the train
+        # command then exits 0 silently. Known gap, not yet understood.
         pytest.xfail("interrupt lost under heavy load (known race, see docs/ARCHITECTURE.md)")
     assert proc.returncode == 130, err
     lines = err.strip().splitlines()
