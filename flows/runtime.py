@@ -290,6 +290,7 @@ def _quiet_prefect_loggers() -> None:
         "prefect.flow_runs",
         "prefect.task_engine",
         "prefect.flow_engine",
+        "prefect.engine",  # "Crash detected! ... interrupt signal" + traceback on Ctrl-C
     ):
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
